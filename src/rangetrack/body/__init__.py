@@ -1,0 +1,1 @@
+"""The body: skeleton topology, the prototypical capsule model, the partial-pose library."""

@@ -1,0 +1,31 @@
+"""``rangetrack info SEQ``: validate a sequence and describe it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ..io import open_sequence
+
+
+def register(sub) -> None:
+    p = sub.add_parser("info", help="validate a sequence file and print what it holds (JSON)")
+    p.add_argument("sequence", help="sequence .npz file or PNG folder")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    seq = open_sequence(args.sequence)
+    summary = {
+        "sequence": seq.name,
+        "frames": len(seq),
+        "width": seq.width,
+        "height": seq.height,
+        "intrinsics": list(np.asarray(seq.intrinsics, dtype=float)),
+        "fps": seq.fps,
+        "has_mask": seq.has_mask,
+        "has_joints": seq.has_joints,
+    }
+    print(json.dumps(summary))
+    return 0

@@ -1,0 +1,196 @@
+"""The in-memory sequence every reader produces, and its frames.
+
+A :class:`Sequence` is streamed: iterating it yields one :class:`Frame` at a time, so a reader
+of a long recording never has to hold it whole. :class:`ArraySequence` is the one that holds its
+frames as arrays (a sequence ``.npz`` file, a rendered synthetic sequence).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator
+
+import numpy as np
+
+from ..camera import Intrinsics
+from ..joints import JOINT_NAMES, N_JOINTS
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One depth frame.
+
+    Attributes
+    ----------
+    index : int
+        Frame number within its sequence, from 0.
+    depth_mm : ndarray (H, W) uint16
+        Depth in millimetres, 0 = no measurement.
+    mask : ndarray (H, W) bool or None
+        True where the pixel belongs to the tracked person; None when the sequence has no mask.
+    joints_gt : ndarray (15, 3) float64 or None
+        Ground-truth canonical joints, camera frame, metres, NaN where unknown.
+    timestamp_s : float
+        Time of the frame in seconds.
+    """
+
+    index: int
+    depth_mm: np.ndarray
+    mask: np.ndarray | None
+    joints_gt: np.ndarray | None
+    timestamp_s: float
+
+
+class Sequence:
+    """A stream of depth frames from one camera.
+
+    Subclasses implement :meth:`__iter__` (and :meth:`__len__` when the length is known).
+
+    Attributes
+    ----------
+    name : str
+        A short name for reports (usually the file's stem).
+    intrinsics : Intrinsics
+    height, width : int
+        Image size in pixels.
+    fps : float
+        The sensor's frame rate.
+    has_mask, has_joints : bool
+        Whether frames carry a mask and ground-truth joints.
+    """
+
+    name: str
+    intrinsics: Intrinsics
+    height: int
+    width: int
+    fps: float
+    has_mask: bool
+    has_joints: bool
+    joint_names: tuple[str, ...] = JOINT_NAMES
+
+    def __iter__(self) -> Iterator[Frame]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def __len__(self) -> int:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+@dataclass
+class ArraySequence(Sequence):
+    """A sequence held as arrays, laid out as the sequence file of FORMAT.md.
+
+    Attributes
+    ----------
+    depth_mm : ndarray (T, H, W) uint16
+    intrinsics : Intrinsics
+    mask : ndarray (T, H, W) bool or None
+    joints : ndarray (T, 15, 3) float64 or None, camera frame, metres, NaN where unknown
+    fps : float
+    timestamps_s : ndarray (T,) float64 or None
+    name : str
+    extras : dict
+        Other arrays to keep beside the sequence (e.g. the true mask of a synthetic sequence);
+        saved with the file under their own keys.
+    """
+
+    depth_mm: np.ndarray
+    intrinsics: Intrinsics
+    mask: np.ndarray | None = None
+    joints: np.ndarray | None = None
+    fps: float = 30.0
+    timestamps_s: np.ndarray | None = None
+    name: str = "sequence"
+    extras: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.intrinsics = Intrinsics(*self.intrinsics)
+        if self.mask is not None:
+            self.mask = np.asarray(self.mask).astype(bool, copy=False)
+
+    @property
+    def height(self) -> int:
+        return int(self.depth_mm.shape[1])
+
+    @property
+    def width(self) -> int:
+        return int(self.depth_mm.shape[2])
+
+    @property
+    def has_mask(self) -> bool:
+        return self.mask is not None
+
+    @property
+    def has_joints(self) -> bool:
+        return self.joints is not None
+
+    def __len__(self) -> int:
+        return int(self.depth_mm.shape[0])
+
+    def timestamp(self, t: int) -> float:
+        """Time of frame ``t`` in seconds."""
+        if self.timestamps_s is not None:
+            return float(self.timestamps_s[t])
+        return t / self.fps
+
+    def frame(self, t: int) -> Frame:
+        """Frame ``t`` (views into the arrays, not copies)."""
+        return Frame(
+            index=t,
+            depth_mm=self.depth_mm[t],
+            mask=None if self.mask is None else self.mask[t],
+            joints_gt=None if self.joints is None else self.joints[t],
+            timestamp_s=self.timestamp(t),
+        )
+
+    def __iter__(self) -> Iterator[Frame]:
+        for t in range(len(self)):
+            yield self.frame(t)
+
+    def subsequence(self, start: int, stop: int) -> "ArraySequence":
+        """Frames ``start:stop`` as a new sequence sharing the arrays."""
+        sl = slice(start, stop)
+        return ArraySequence(
+            depth_mm=self.depth_mm[sl],
+            intrinsics=self.intrinsics,
+            mask=None if self.mask is None else self.mask[sl],
+            joints=None if self.joints is None else self.joints[sl],
+            fps=self.fps,
+            timestamps_s=None if self.timestamps_s is None else self.timestamps_s[sl],
+            name=self.name,
+            extras={k: v[sl] for k, v in self.extras.items() if np.ndim(v) and len(v) == len(self)},
+        )
+
+
+def collect(sequence: Sequence, name: str | None = None) -> ArraySequence:
+    """Read a streamed sequence whole into an :class:`ArraySequence`."""
+    if isinstance(sequence, ArraySequence):
+        return sequence
+    depth, masks, joints, stamps = [], [], [], []
+    for frame in sequence:
+        depth.append(frame.depth_mm)
+        masks.append(frame.mask)
+        joints.append(frame.joints_gt)
+        stamps.append(frame.timestamp_s)
+    if not depth:
+        raise ValueError(f"{sequence.name}: sequence has no frames")
+    return ArraySequence(
+        depth_mm=np.stack(depth),
+        intrinsics=sequence.intrinsics,
+        mask=np.stack(masks) if sequence.has_mask else None,
+        joints=np.stack(joints).astype(np.float64) if sequence.has_joints else None,
+        fps=sequence.fps,
+        timestamps_s=np.asarray(stamps, dtype=np.float64),
+        name=name or sequence.name,
+    )
+
+
+def check_joint_names(names, source: str, key: str = "joint_names") -> None:
+    """Raise :class:`~rangetrack.errors.InputError` unless ``names`` are the 15 canonical names."""
+    from ..errors import InputError
+
+    names = [str(n) for n in np.asarray(names).reshape(-1)]
+    if len(names) != N_JOINTS:
+        raise InputError(source, f"{key} has {len(names)} names, expected the {N_JOINTS} canonical joints")
+    for i, (got, want) in enumerate(zip(names, JOINT_NAMES)):
+        if got != want:
+            raise InputError(source, f"{key}[{i}] is {got!r}, expected {want!r}")

@@ -1,0 +1,149 @@
+"""The sequence file of FORMAT.md: load with validation, save atomically."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..camera import Intrinsics
+from ..errors import InputError
+from ..joints import JOINT_NAMES, N_JOINTS
+from ._npz import describe, read_npz, require_dtype, require_finite
+from .atomic import atomic_path
+from .sequence import ArraySequence, check_joint_names
+
+SEQUENCE_KEYS = ("depth", "intrinsics", "mask", "joints", "joint_names", "fps", "timestamps")
+
+
+def check_intrinsics(path, values, key: str = "intrinsics") -> Intrinsics:
+    """Validate ``[fx, fy, cx, cy]`` and return them as :class:`Intrinsics`."""
+    a = np.asarray(values)
+    if a.shape != (4,):
+        raise InputError(path, f"{key} has {describe(a)}, expected (4,) [fx, fy, cx, cy]")
+    require_dtype(path, key, a, "fiu", "float64")
+    require_finite(path, key, a)
+    if a[0] <= 0 or a[1] <= 0:
+        raise InputError(path, f"{key} has fx={a[0]:g}, fy={a[1]:g}, expected positive focal lengths")
+    return Intrinsics.from_array(a.astype(np.float64))
+
+
+def validate_sequence_arrays(path, data: dict) -> ArraySequence:
+    """Check a dict of arrays against the sequence format and build the sequence.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the key and what was expected.
+    """
+    for key in ("depth", "intrinsics"):
+        if key not in data:
+            raise InputError(path, f"missing required key '{key}'")
+    depth = data["depth"]
+    if depth.ndim != 3:
+        raise InputError(path, f"depth has {describe(depth)}, expected (T, H, W)")
+    if depth.dtype != np.uint16:
+        raise InputError(path, f"depth has dtype {depth.dtype}, expected uint16")
+    t, h, w = depth.shape
+    if t == 0 or h == 0 or w == 0:
+        raise InputError(path, f"depth has {describe(depth)}, expected at least one frame of at least 1x1 pixels")
+    intrinsics = check_intrinsics(path, data["intrinsics"])
+
+    mask = None
+    if "mask" in data:
+        mask = data["mask"]
+        if mask.shape != depth.shape:
+            raise InputError(path, f"mask has {describe(mask)}, expected {tuple(depth.shape)} like depth")
+        if mask.dtype not in (np.uint8, np.bool_):
+            raise InputError(path, f"mask has dtype {mask.dtype}, expected uint8 or bool")
+        mask = mask.astype(bool, copy=False)
+
+    joints = None
+    if "joints" in data:
+        joints = data["joints"]
+        if joints.ndim != 3 or joints.shape[1:] != (N_JOINTS, 3) or joints.shape[0] != t:
+            raise InputError(path, f"joints has {describe(joints)}, expected ({t}, {N_JOINTS}, 3)")
+        require_dtype(path, "joints", joints, "f", "float64")
+        if np.isinf(joints).any():
+            raise InputError(path, "joints holds infinite values, expected finite metres or NaN")
+        joints = joints.astype(np.float64, copy=False)
+        if "joint_names" not in data:
+            raise InputError(path, "missing key 'joint_names', required with 'joints'")
+    if "joint_names" in data:
+        names = data["joint_names"]
+        if names.dtype.kind not in "US":
+            raise InputError(path, f"joint_names has dtype {names.dtype}, expected str")
+        check_joint_names(names, path)
+
+    fps = 30.0
+    if "fps" in data:
+        f = data["fps"]
+        if f.shape != ():
+            raise InputError(path, f"fps has {describe(f)}, expected a scalar")
+        require_dtype(path, "fps", f, "fiu", "float64")
+        fps = float(f)
+        if not np.isfinite(fps) or fps <= 0:
+            raise InputError(path, f"fps is {fps:g}, expected a positive frame rate")
+
+    timestamps = None
+    if "timestamps" in data:
+        ts = data["timestamps"]
+        if ts.shape != (t,):
+            raise InputError(path, f"timestamps has {describe(ts)}, expected ({t},)")
+        require_dtype(path, "timestamps", ts, "fiu", "float64")
+        require_finite(path, "timestamps", ts)
+        timestamps = ts.astype(np.float64)
+
+    extras = {k: v for k, v in data.items() if k not in SEQUENCE_KEYS}
+    return ArraySequence(
+        depth_mm=depth,
+        intrinsics=intrinsics,
+        mask=mask,
+        joints=joints,
+        fps=fps,
+        timestamps_s=timestamps,
+        name=Path(os.fspath(path)).stem,
+        extras=extras,
+    )
+
+
+def load_sequence_npz(path: str | os.PathLike) -> ArraySequence:
+    """Load and validate a sequence ``.npz`` file.
+
+    Parameters
+    ----------
+    path : path of the file
+
+    Returns
+    -------
+    ArraySequence
+
+    Raises
+    ------
+    InputError
+        One line naming the file, the key and what was expected.
+    """
+    return validate_sequence_arrays(os.fspath(path), read_npz(path))
+
+
+def save_sequence_npz(sequence: ArraySequence, path: str | os.PathLike, compress: bool = True) -> None:
+    """Write ``sequence`` as a sequence ``.npz`` file (atomically: temporary name, then rename)."""
+    arrays: dict[str, np.ndarray] = {
+        "depth": np.ascontiguousarray(sequence.depth_mm, dtype=np.uint16),
+        "intrinsics": np.asarray(sequence.intrinsics, dtype=np.float64),
+        "fps": np.float64(sequence.fps),
+    }
+    if sequence.mask is not None:
+        arrays["mask"] = np.asarray(sequence.mask, dtype=np.uint8)
+    if sequence.joints is not None:
+        arrays["joints"] = np.asarray(sequence.joints, dtype=np.float64)
+        arrays["joint_names"] = np.array(JOINT_NAMES)
+    if sequence.timestamps_s is not None:
+        arrays["timestamps"] = np.asarray(sequence.timestamps_s, dtype=np.float64)
+    for key, value in sequence.extras.items():
+        arrays.setdefault(key, np.asarray(value))
+    writer = np.savez_compressed if compress else np.savez
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            writer(fh, **arrays)

@@ -1,0 +1,121 @@
+"""The track: the tracker's output per frame, and its ``.npz`` file of FORMAT.md."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..joints import JOINT_NAMES, N_JOINTS
+from ._npz import describe, read_npz, require_dtype
+from .atomic import atomic_path
+from .sequence import check_joint_names
+
+FORMAT_VERSION = 1
+
+
+@dataclass
+class Track:
+    """Estimated poses of a sequence.
+
+    Attributes
+    ----------
+    joints : ndarray (T, 15, 3) float64
+        Estimated canonical joints, camera frame, metres.
+    scale : ndarray (T,) float64
+        Estimated body scale h.
+    proposal : ndarray (T,) int16
+        Which jump proposal won the frame (0 = smooth motion).
+    objective : ndarray (T,) float64
+        Final objective value of the frame; NaN for a frame with no foreground (track lost).
+    model_joints : ndarray (T, J, 3) float64 or None
+        The tracker's full internal state, when J differs from 15.
+    """
+
+    joints: np.ndarray
+    scale: np.ndarray
+    proposal: np.ndarray
+    objective: np.ndarray
+    model_joints: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return int(self.joints.shape[0])
+
+    @property
+    def lost(self) -> np.ndarray:
+        """(T,) bool: frames without foreground, where the pose was held from the last frame."""
+        return ~np.isfinite(self.objective)
+
+    @classmethod
+    def from_frames(cls, joints, scale, proposal, objective, model_joints=None) -> "Track":
+        """Stack per-frame lists into a track."""
+        return cls(
+            joints=np.asarray(joints, dtype=np.float64).reshape(-1, N_JOINTS, 3),
+            scale=np.asarray(scale, dtype=np.float64),
+            proposal=np.asarray(proposal, dtype=np.int16),
+            objective=np.asarray(objective, dtype=np.float64),
+            model_joints=None if model_joints is None else np.asarray(model_joints, dtype=np.float64),
+        )
+
+
+def track_arrays(track: Track) -> dict[str, np.ndarray]:
+    """The arrays of the track file, keyed as FORMAT.md."""
+    arrays = {
+        "joints": np.asarray(track.joints, dtype=np.float64),
+        "joint_names": np.array(JOINT_NAMES),
+        "scale": np.asarray(track.scale, dtype=np.float64),
+        "proposal": np.asarray(track.proposal, dtype=np.int16),
+        "objective": np.asarray(track.objective, dtype=np.float64),
+        "format_version": np.int64(FORMAT_VERSION),
+    }
+    if track.model_joints is not None and track.model_joints.shape[1] != N_JOINTS:
+        arrays["model_joints"] = np.asarray(track.model_joints, dtype=np.float64)
+    return arrays
+
+
+def save_track_npz(track: Track, path: str | os.PathLike) -> None:
+    """Write a track ``.npz`` file atomically (temporary name, then rename)."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **track_arrays(track))
+
+
+def load_track_npz(path: str | os.PathLike) -> Track:
+    """Load and validate a track ``.npz`` file.
+
+    Raises
+    ------
+    InputError
+        One line naming the file, the key and what was expected.
+    """
+    path = os.fspath(path)
+    data = read_npz(path)
+    for key in ("joints", "joint_names", "scale", "proposal", "objective", "format_version"):
+        if key not in data:
+            raise InputError(path, f"missing required key '{key}'")
+    version = data["format_version"]
+    if version.shape != () or version.dtype.kind not in "iu" or int(version) != FORMAT_VERSION:
+        raise InputError(path, f"format_version is {version!r}, expected {FORMAT_VERSION}")
+    joints = data["joints"]
+    if joints.ndim != 3 or joints.shape[1:] != (N_JOINTS, 3):
+        raise InputError(path, f"joints has {describe(joints)}, expected (T, {N_JOINTS}, 3)")
+    require_dtype(path, "joints", joints, "f", "float64")
+    t = joints.shape[0]
+    check_joint_names(data["joint_names"], path)
+    for key, kinds, expected in (("scale", "f", "float64"), ("proposal", "iu", "int16"), ("objective", "f", "float64")):
+        a = data[key]
+        if a.shape != (t,):
+            raise InputError(path, f"{key} has {describe(a)}, expected ({t},)")
+        require_dtype(path, key, a, kinds, expected)
+    model = data.get("model_joints")
+    if model is not None and (model.ndim != 3 or model.shape[0] != t or model.shape[2] != 3):
+        raise InputError(path, f"model_joints has {describe(model)}, expected ({t}, J, 3)")
+    return Track(
+        joints=joints.astype(np.float64),
+        scale=data["scale"].astype(np.float64),
+        proposal=data["proposal"].astype(np.int16),
+        objective=data["objective"].astype(np.float64),
+        model_joints=None if model is None else model.astype(np.float64),
+    )

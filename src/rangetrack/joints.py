@@ -1,0 +1,52 @@
+"""The 15 canonical joints that every file and every evaluation uses (OpenNI/Kinect set)."""
+
+from __future__ import annotations
+
+JOINT_NAMES: tuple[str, ...] = (
+    "head",
+    "neck",
+    "torso",
+    "left_shoulder",
+    "left_elbow",
+    "left_hand",
+    "right_shoulder",
+    "right_elbow",
+    "right_hand",
+    "left_hip",
+    "left_knee",
+    "left_foot",
+    "right_hip",
+    "right_knee",
+    "right_foot",
+)
+N_JOINTS = len(JOINT_NAMES)
+JOINT_INDEX: dict[str, int] = {name: i for i, name in enumerate(JOINT_NAMES)}
+
+#: Bones of the canonical skeleton, as index pairs (parent, child), for drawing and export.
+BONES: tuple[tuple[int, int], ...] = tuple(
+    (JOINT_INDEX[a], JOINT_INDEX[b])
+    for a, b in (
+        ("head", "neck"),
+        ("neck", "torso"),
+        ("neck", "left_shoulder"),
+        ("left_shoulder", "left_elbow"),
+        ("left_elbow", "left_hand"),
+        ("neck", "right_shoulder"),
+        ("right_shoulder", "right_elbow"),
+        ("right_elbow", "right_hand"),
+        ("torso", "left_hip"),
+        ("left_hip", "left_knee"),
+        ("left_knee", "left_foot"),
+        ("torso", "right_hip"),
+        ("right_hip", "right_knee"),
+        ("right_knee", "right_foot"),
+    )
+)
+
+#: Index of each joint's left/right mirror (itself for the centre line).
+MIRROR: tuple[int, ...] = tuple(
+    JOINT_INDEX[
+        n.replace("left_", "@").replace("right_", "left_").replace("@", "right_")
+    ]
+    for n in JOINT_NAMES
+)

@@ -1,0 +1,1 @@
+"""Synthetic depth sequences with ground truth: motion, body surface, renderer, sensor models."""

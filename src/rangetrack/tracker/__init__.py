@@ -1,0 +1,1 @@
+"""The tracker: ray-constrained articulated ICP (section 4 of the paper)."""

@@ -1,0 +1,1 @@
+"""Pictures: overlays, plots, video, live viewer."""

@@ -1,0 +1,27 @@
+import subprocess
+import sys
+
+import numpy as np
+
+from rangetrack.cli import main
+
+
+def test_info_prints_summary(tmp_path, tiny, capsys):
+    from rangetrack.io import save_sequence_npz
+
+    path = tmp_path / "seq.npz"
+    save_sequence_npz(tiny, path)
+    assert main(["info", str(path)]) == 0
+    assert '"frames": 3' in capsys.readouterr().out
+
+
+def test_bad_file_one_line_exit_2(tmp_path):
+    path = tmp_path / "seq.npz"
+    np.savez(path, depth=np.zeros((2, 4, 4), np.float32), intrinsics=np.ones(4))
+    proc = subprocess.run(
+        [sys.executable, "-m", "rangetrack", "info", str(path)], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert lines == ["rangetrack: error: seq.npz: depth has dtype float32, expected uint16"]
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
