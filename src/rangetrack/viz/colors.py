@@ -1,0 +1,146 @@
+"""Colours: depth images in a perceptual colour map, and the colours of the skeletons.
+
+Every image in :mod:`rangetrack.viz` is RGB ``uint8``; OpenCV only draws into them, so colour
+tuples are (R, G, B) throughout.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+#: Ground-truth skeleton.
+GT_COLOUR = (60, 220, 60)
+#: Estimated skeleton.
+EST_COLOUR = (255, 140, 0)
+#: Mask outline.
+MASK_COLOUR = (255, 255, 255)
+#: Background of panels, side view and text boxes.
+PANEL_BG = (24, 24, 28)
+
+#: The foreground's colour map: perceptually uniform, blue to yellow, with no green or orange
+#: in it, so neither skeleton colour can be mistaken for a depth.
+DEPTH_CMAP = "cividis"
+
+#: Percentiles of the valid depths that set the colour range when none is given: robust to
+#: the few flying pixels and far wall pixels that would otherwise squash the person's range.
+RANGE_PERCENTILES = (2.0, 98.0)
+#: Smallest colour range, so that a flat target does not blow its noise up to the whole map.
+MIN_SPAN_MM = 300.0
+#: Grey levels of the background (pixels outside the mask), near to far: darker than the
+#: foreground's colours so the person stands out, still showing the scene's shape.
+BACKGROUND_GREY = (115.0, 40.0)
+
+
+@lru_cache(maxsize=8)
+def colormap_lut(name: str = DEPTH_CMAP) -> np.ndarray:
+    """A matplotlib colour map as a lookup table.
+
+    Returns
+    -------
+    lut : ndarray (256, 3) uint8, RGB
+    """
+    from matplotlib import colormaps
+
+    rgba = colormaps[name](np.linspace(0.0, 1.0, 256))
+    lut = np.round(rgba[:, :3] * 255.0).astype(np.uint8)
+    lut.setflags(write=False)
+    return lut
+
+
+def depth_range_mm(depth_mm: np.ndarray, mask: np.ndarray | None = None) -> tuple[float, float]:
+    """Robust colour range of a depth image: percentiles of the valid (masked) pixels.
+
+    Parameters
+    ----------
+    depth_mm : ndarray (H, W) uint16, millimetres, 0 = no measurement
+    mask : ndarray (H, W) bool or None
+        When given and holding valid pixels, the range is that of the foreground only.
+
+    Returns
+    -------
+    near_mm, far_mm : float
+        With ``far_mm - near_mm >= MIN_SPAN_MM``; (500, 4500) when there is no valid pixel.
+    """
+    valid = depth_mm > 0
+    if mask is not None and np.any(valid & mask):
+        valid &= mask
+    if not np.any(valid):
+        return 500.0, 4500.0
+    near, far = np.percentile(depth_mm[valid], RANGE_PERCENTILES)
+    if far - near < MIN_SPAN_MM:
+        mid = 0.5 * (near + far)
+        near, far = mid - MIN_SPAN_MM / 2, mid + MIN_SPAN_MM / 2
+    return float(near), float(far)
+
+
+def depth_colours(depth_mm: np.ndarray, near_mm: float, far_mm: float) -> np.ndarray:
+    """Colours of depths in the foreground colour map, near bright (yellow), far dark (blue).
+
+    Parameters
+    ----------
+    depth_mm : ndarray (...) float or int, millimetres
+    near_mm, far_mm : float
+        Depths mapped to the two ends of the map; outside them the colour saturates.
+
+    Returns
+    -------
+    rgb : ndarray (..., 3) uint8
+    """
+    lut = colormap_lut()
+    frac = (np.asarray(depth_mm, dtype=np.float32) - near_mm) / max(far_mm - near_mm, 1e-6)
+    idx = np.clip(np.round((1.0 - frac) * 255.0), 0, 255).astype(np.uint8)
+    return lut[idx]
+
+
+def depth_to_rgb(
+    depth_mm: np.ndarray,
+    mask: np.ndarray | None = None,
+    near_mm: float | None = None,
+    far_mm: float | None = None,
+) -> np.ndarray:
+    """Render a depth image in colour.
+
+    Without a mask, every valid pixel is drawn in the colour map. With a mask, the person is
+    drawn in the colour map over its own depth range, and the rest of the scene in dark greys
+    (near lighter), so the body's relief is not squashed by the room's depth range.
+    Pixels without a measurement (depth 0) are black.
+
+    Parameters
+    ----------
+    depth_mm : ndarray (H, W) uint16, millimetres, 0 = no measurement
+    mask : ndarray (H, W) bool or None
+        The tracked person's pixels.
+    near_mm, far_mm : float or None
+        Colour range of the foreground; each one not given is taken from robust percentiles
+        of the valid (foreground) pixels, see :func:`depth_range_mm`.
+
+    Returns
+    -------
+    rgb : ndarray (H, W, 3) uint8
+    """
+    depth_mm = np.asarray(depth_mm)
+    if depth_mm.ndim != 2:
+        raise ValueError(f"depth_mm has shape {depth_mm.shape}, expected (H, W)")
+    if mask is not None:
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != depth_mm.shape:
+            raise ValueError(f"mask has shape {mask.shape}, expected {depth_mm.shape} like depth_mm")
+    if near_mm is None or far_mm is None:
+        auto_near, auto_far = depth_range_mm(depth_mm, mask)
+        near_mm = auto_near if near_mm is None else near_mm
+        far_mm = auto_far if far_mm is None else far_mm
+    valid = depth_mm > 0
+    out = np.zeros(depth_mm.shape + (3,), dtype=np.uint8)
+    fg = valid if mask is None else valid & mask
+    out[fg] = depth_colours(depth_mm[fg], near_mm, far_mm)
+    if mask is not None:
+        bg = valid & ~mask
+        if np.any(bg):
+            d = depth_mm[bg].astype(np.float32)
+            lo, hi = np.percentile(d, RANGE_PERCENTILES)
+            frac = np.clip((d - lo) / max(hi - lo, 1.0), 0.0, 1.0)
+            grey = BACKGROUND_GREY[0] + frac * (BACKGROUND_GREY[1] - BACKGROUND_GREY[0])
+            out[bg] = np.round(grey).astype(np.uint8)[:, None]
+    return out

@@ -1,0 +1,110 @@
+"""One frame as a picture: the depth image with mask and skeletons, beside its side view."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..camera import Intrinsics
+from ..io import Frame
+from .colors import EST_COLOUR, GT_COLOUR, MASK_COLOUR, depth_range_mm, depth_to_rgb
+from .overlay import draw_mask_outline, draw_skeleton, draw_text_lines, upscale
+from .sideview import SideViewFraming, render_side_view
+
+#: Panels are upscaled by an integer factor to at least this height, for legibility.
+MIN_HEIGHT = 480
+
+
+def upscale_factor(height: int, min_height: int = MIN_HEIGHT) -> int:
+    """The integer factor that brings an image of ``height`` rows to at least ``min_height``."""
+    return max(1, math.ceil(min_height / height))
+
+
+def mean_joint_error_m(est_joints: np.ndarray, gt_joints: np.ndarray) -> float:
+    """Mean distance between estimated and true joints over the joints known in both.
+
+    Parameters
+    ----------
+    est_joints, gt_joints : ndarray (15, 3) float, camera frame, metres, NaN where unknown
+
+    Returns
+    -------
+    error_m : float, metres; NaN when no joint is known in both
+    """
+    dist = np.linalg.norm(np.asarray(est_joints, float) - np.asarray(gt_joints, float), axis=1)
+    dist = dist[np.isfinite(dist)]
+    return float(dist.mean()) if len(dist) else float("nan")
+
+
+def render_panel(
+    frame: Frame,
+    intrinsics: Intrinsics,
+    est_joints: np.ndarray | None = None,
+    *,
+    min_height: int = MIN_HEIGHT,
+    framing: SideViewFraming | None = None,
+    lost: bool = False,
+) -> np.ndarray:
+    """Render one frame: depth colour map, mask outline, skeletons, and the side view.
+
+    Left, the depth image in colour (:func:`~rangetrack.viz.colors.depth_to_rgb`), upscaled by
+    an integer factor to at least ``min_height`` rows, with the mask outline (white), the
+    ground-truth skeleton (green) and the estimated skeleton (orange); right, the side view
+    (:mod:`~rangetrack.viz.sideview`) of the same height. A text box names the frame and, with
+    both skeletons, the mean joint error in centimetres.
+
+    Parameters
+    ----------
+    frame : Frame
+    intrinsics : Intrinsics of the depth image (native resolution)
+    est_joints : ndarray (15, 3) float or None, camera frame, metres
+    min_height : int, pixels
+    framing : SideViewFraming or None
+        Pass one fitted over the whole sequence for video, so the side view stays still;
+        by default it is fitted to this frame.
+    lost : bool
+        The tracker lost the person on this frame (its pose is held from the last frame).
+
+    Returns
+    -------
+    panel : ndarray (s*H, s*W + framing.width, 3) uint8, RGB, with s the upscale factor
+    """
+    depth, mask = frame.depth_mm, frame.mask
+    h = depth.shape[0]
+    factor = upscale_factor(h, min_height)
+    out_h = h * factor
+    near_far = depth_range_mm(depth, mask)
+    image = upscale(depth_to_rgb(depth, mask, *near_far), factor)
+    if mask is not None:
+        draw_mask_outline(image, mask, MASK_COLOUR, 1)
+    k_big = intrinsics.scaled(factor)
+    thickness = max(1, round(out_h / 240))
+    skeletons = []
+    if frame.joints_gt is not None:
+        skeletons.append((frame.joints_gt, GT_COLOUR))
+    if est_joints is not None:
+        skeletons.append((est_joints, EST_COLOUR))
+    for joints, colour in skeletons:
+        draw_skeleton(image, joints, k_big, colour, thickness)
+
+    if framing is None or framing.height != out_h:
+        framing = SideViewFraming.fit([depth], [mask], intrinsics, out_h)
+    side = render_side_view(depth, mask, intrinsics, framing, skeletons, near_far, thickness)
+
+    text_scale = max(0.4, out_h / 960)
+    lines = [(f"frame {frame.index}   {frame.timestamp_s:.2f} s", (235, 235, 235))]
+    if frame.joints_gt is not None:
+        lines.append(("ground truth", GT_COLOUR))
+    if est_joints is not None:
+        label = "estimate"
+        if frame.joints_gt is not None:
+            err = mean_joint_error_m(est_joints, frame.joints_gt)
+            if np.isfinite(err):
+                label += f"   mean error {100 * err:.1f} cm"
+        if lost:
+            label += "   (lost: pose held)"
+        lines.append((label, EST_COLOUR))
+    margin = max(2, int(6 * text_scale))
+    draw_text_lines(image, lines, (margin, margin), text_scale)
+    return np.concatenate([image, side], axis=1)
