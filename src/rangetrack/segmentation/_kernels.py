@@ -1,0 +1,210 @@
+"""Numba kernels of the segmentation: depth-aware connected components and their statistics.
+
+Kernels take contiguous arrays and scalars and do not validate; the callers in
+``components.py`` do.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _find(parent, i):
+    root = i
+    while parent[root] != root:
+        root = parent[root]
+    # path compression keeps later finds O(1) on long chains (a wall is one big component)
+    while parent[i] != root:
+        nxt = parent[i]
+        parent[i] = root
+        i = nxt
+    return root
+
+
+@numba.njit(cache=True)
+def _union(parent, a, b):
+    ra = _find(parent, a)
+    rb = _find(parent, b)
+    if ra != rb:
+        if ra < rb:
+            parent[rb] = ra
+        else:
+            parent[ra] = rb
+
+
+@numba.njit(cache=True)
+def label_depth_components(candidate, z_m, jump_base_m, jump_per_m):
+    """Label 4-connected components whose neighbouring depths differ by less than a jump.
+
+    Two 4-neighbours ``p, q`` of the candidate mask are connected when
+    ``|z_p - z_q| < jump_base_m + jump_per_m * min(z_p, z_q)``: a surface seen at a grazing angle
+    steps further per pixel the further it is, a depth discontinuity (an occluding edge) steps
+    much more.
+
+    Parameters
+    ----------
+    candidate : ndarray (H, W) bool
+    z_m : ndarray (H, W) float32, depth in metres (only read where ``candidate``)
+    jump_base_m, jump_per_m : float
+
+    Returns
+    -------
+    labels : ndarray (H, W) int32, 0 = not a candidate, components numbered 1..n in raster order
+    n : int
+    """
+    h, w = candidate.shape
+    parent = np.arange(h * w).astype(np.int32)
+    for r in range(h):
+        for c in range(w):
+            if not candidate[r, c]:
+                continue
+            i = r * w + c
+            z = z_m[r, c]
+            if c > 0 and candidate[r, c - 1]:
+                zq = z_m[r, c - 1]
+                if abs(z - zq) < jump_base_m + jump_per_m * min(z, zq):
+                    _union(parent, i, i - 1)
+            if r > 0 and candidate[r - 1, c]:
+                zq = z_m[r - 1, c]
+                if abs(z - zq) < jump_base_m + jump_per_m * min(z, zq):
+                    _union(parent, i, i - w)
+    labels = np.zeros((h, w), np.int32)
+    root_label = np.zeros(h * w, np.int32)
+    n = 0
+    for r in range(h):
+        for c in range(w):
+            if not candidate[r, c]:
+                continue
+            root = _find(parent, r * w + c)
+            if root_label[root] == 0:
+                n += 1
+                root_label[root] = n
+            labels[r, c] = root_label[root]
+    return labels, n
+
+
+@numba.njit(cache=True)
+def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
+    """Metric statistics of labelled components.
+
+    Parameters
+    ----------
+    labels : ndarray (H, W) int32, components 1..n, 0 = none
+    n : int
+    points_cam : ndarray (H, W, 3) float32, camera frame, metres
+    up : ndarray (3,) float64, unit "up" direction in the camera frame (the floor normal)
+    up_offset : float, metres: height of a point is ``up . p + up_offset`` (above the floor)
+    area_per_z2 : float, surface area of a pixel facing the camera at 1 m, m^2 (1 / (fx fy))
+
+    Returns
+    -------
+    stats : ndarray (n + 1, 12) float64, row k for component k (row 0 unused):
+        0 pixel count, 1 area facing the camera (m^2), 2-4 centroid x, y, z (m),
+        5 min and 6 max height along ``up`` (m), 7 min and 8 max lateral coordinate
+        (``up`` x z-axis direction, m), 9 min and 10 max z (m), 11 mean pixel column
+    """
+    # lateral axis: horizontal and perpendicular to the optical axis once the tilt is removed
+    lx = up[1] * 1.0 - up[2] * 0.0
+    ly = up[2] * 0.0 - up[0] * 1.0
+    lz = up[0] * 0.0 - up[1] * 0.0
+    norm = np.sqrt(lx * lx + ly * ly + lz * lz)
+    if norm < 1e-9:
+        lx, ly, lz = 1.0, 0.0, 0.0
+    else:
+        lx, ly, lz = lx / norm, ly / norm, lz / norm
+    stats = np.zeros((n + 1, 12))
+    for k in range(n + 1):
+        stats[k, 5] = np.inf
+        stats[k, 6] = -np.inf
+        stats[k, 7] = np.inf
+        stats[k, 8] = -np.inf
+        stats[k, 9] = np.inf
+        stats[k, 10] = -np.inf
+    h, w = labels.shape
+    for r in range(h):
+        for c in range(w):
+            k = labels[r, c]
+            if k == 0:
+                continue
+            x = points_cam[r, c, 0]
+            y = points_cam[r, c, 1]
+            z = points_cam[r, c, 2]
+            s = stats[k]
+            s[0] += 1.0
+            s[1] += z * z * area_per_z2
+            s[2] += x
+            s[3] += y
+            s[4] += z
+            hgt = x * up[0] + y * up[1] + z * up[2] + up_offset
+            lat = x * lx + y * ly + z * lz
+            if hgt < s[5]:
+                s[5] = hgt
+            if hgt > s[6]:
+                s[6] = hgt
+            if lat < s[7]:
+                s[7] = lat
+            if lat > s[8]:
+                s[8] = lat
+            if z < s[9]:
+                s[9] = z
+            if z > s[10]:
+                s[10] = z
+            s[11] += c
+    for k in range(1, n + 1):
+        cnt = stats[k, 0]
+        if cnt > 0:
+            stats[k, 2] /= cnt
+            stats[k, 3] /= cnt
+            stats[k, 4] /= cnt
+            stats[k, 11] /= cnt
+    return stats
+
+
+@numba.njit(cache=True)
+def update_background(bg_m, certain, still, z_m, frozen, thr_m, alpha, absorb_frames):
+    """One learning step of the background depth model, in place.
+
+    Per pixel with a measurement: unknown background -> take the measurement (not yet
+    certain). Then, outside ``frozen`` (the person, dilated): a measurement clearly behind
+    the background -> what was there moved away, the farther surface is the background (certain);
+    a measurement within the noise band -> average it in slowly and count how long it stayed;
+    after ``absorb_frames`` such frames the pixel is certain (a static surface that is not the
+    person). Measurements in front of the background are foreground and leave the model alone.
+
+    Parameters
+    ----------
+    bg_m : ndarray (H, W) float32, background depth in metres, 0 = unknown
+    certain : ndarray (H, W) bool
+    still : ndarray (H, W) int32, frames the pixel stayed within the noise band
+    z_m : ndarray (H, W) float32, depth in metres, 0 = no measurement
+    frozen : ndarray (H, W) bool, pixels not to learn from
+    thr_m : ndarray (H, W) float32, the foreground threshold at each pixel
+    alpha : float, averaging weight of a new measurement
+    absorb_frames : int
+    """
+    h, w = z_m.shape
+    for r in range(h):
+        for c in range(w):
+            z = z_m[r, c]
+            if z <= 0.0:
+                continue
+            b = bg_m[r, c]
+            if b <= 0.0:
+                # even on the person: a first reference, so that what is revealed later is known
+                # to be behind it
+                bg_m[r, c] = z
+                still[r, c] = 0
+            elif frozen[r, c]:
+                continue
+            elif z > b + thr_m[r, c]:
+                bg_m[r, c] = z
+                certain[r, c] = True
+                still[r, c] = 0
+            elif z >= b - thr_m[r, c]:
+                bg_m[r, c] = b + alpha * (z - b)
+                if still[r, c] < absorb_frames:
+                    still[r, c] += 1
+                elif not certain[r, c]:
+                    certain[r, c] = True

@@ -1,0 +1,166 @@
+"""Depth-aware connected components of the foreground candidates, and which of them is the person."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _kernels
+
+# columns of the statistics table of :func:`_kernels.component_stats`
+COUNT, AREA, CX, CY, CZ, HMIN, HMAX, LMIN, LMAX, ZMIN, ZMAX, UMEAN = range(12)
+
+
+class Components(NamedTuple):
+    """Labelled components of one frame.
+
+    Attributes
+    ----------
+    labels : ndarray (H, W) int32, 0 = not a candidate, components 1..n
+    n : int
+    stats : ndarray (n + 1, 12) float64, see :func:`rangetrack.segmentation._kernels.component_stats`
+    """
+
+    labels: np.ndarray
+    n: int
+    stats: np.ndarray
+
+
+def label_components(
+    candidate: np.ndarray,
+    z_m: np.ndarray,
+    points_cam: np.ndarray,
+    up: np.ndarray,
+    up_offset: float,
+    area_per_z2: float,
+    jump_base_m: float = 0.06,
+    jump_per_m: float = 0.02,
+) -> Components:
+    """Connected components of ``candidate``, split at depth discontinuities.
+
+    Parameters
+    ----------
+    candidate : ndarray (H, W) bool
+    z_m : ndarray (H, W) float32, depth in metres
+    points_cam : ndarray (H, W, 3) float32, camera frame, metres
+    up : ndarray (3,) float64, unit up direction in the camera frame
+    up_offset : float, metres; heights are ``up . p + up_offset`` (above the floor when known)
+    area_per_z2 : float, ``1 / (fx * fy)``
+    jump_base_m, jump_per_m : float
+        Neighbours whose depths differ by ``jump_base_m + jump_per_m * z`` or more are not connected.
+
+    Returns
+    -------
+    Components
+    """
+    labels, n = _kernels.label_depth_components(
+        np.ascontiguousarray(candidate, dtype=np.bool_),
+        np.ascontiguousarray(z_m, dtype=np.float32),
+        float(jump_base_m),
+        float(jump_per_m),
+    )
+    stats = _kernels.component_stats(
+        labels, n, np.ascontiguousarray(points_cam, dtype=np.float32), np.asarray(up, np.float64), float(up_offset), float(area_per_z2)
+    )
+    return Components(labels, int(n), stats)
+
+
+class PersonShape(NamedTuple):
+    """What a person's component may look like (metres, square metres)."""
+
+    min_height_m: float = 0.8
+    max_height_m: float = 2.2
+    max_width_m: float = 2.2
+    max_depth_m: float = 1.5
+    min_area_m2: float = 0.08
+
+
+def _heights(stats: np.ndarray, floor_known: bool) -> np.ndarray:
+    # on the floor, a person's height is the top of the head above it (the feet are removed with
+    # the floor); without a floor, the vertical extent
+    if floor_known:
+        return stats[:, HMAX]
+    return stats[:, HMAX] - stats[:, HMIN]
+
+
+def oversized(stats: np.ndarray, shape: PersonShape, floor_known: bool) -> np.ndarray:
+    """Components too large to be (part of) one person: walls, furniture. (n + 1,) bool."""
+    with np.errstate(invalid="ignore"):
+        return (
+            (_heights(stats, floor_known) > shape.max_height_m + 0.3)
+            | (stats[:, LMAX] - stats[:, LMIN] > shape.max_width_m + 0.3)
+            | (stats[:, ZMAX] - stats[:, ZMIN] > shape.max_depth_m + 0.3)
+        )
+
+
+def plausible(stats: np.ndarray, shape: PersonShape, floor_known: bool) -> np.ndarray:
+    """Components that look like a whole person on their own. (n + 1,) bool, row 0 False."""
+    heights = _heights(stats, floor_known)
+    with np.errstate(invalid="ignore"):
+        ok = (
+            (heights >= shape.min_height_m)
+            & (heights <= shape.max_height_m)
+            & (stats[:, LMAX] - stats[:, LMIN] <= shape.max_width_m)
+            & (stats[:, ZMAX] - stats[:, ZMIN] <= shape.max_depth_m)
+            & (stats[:, AREA] >= shape.min_area_m2)
+        )
+    ok[0] = False
+    return ok
+
+
+def pick_largest(stats: np.ndarray, ok: np.ndarray, width: int) -> int:
+    """The largest component (area facing the camera) among ``ok``, nearer the image centre on a near-tie.
+
+    Returns 0 when none is ``ok``.
+    """
+    if not ok.any():
+        return 0
+    off_centre = np.abs(stats[:, UMEAN] - (width - 1) / 2.0) / (width / 2.0)
+    score = np.where(ok, stats[:, AREA] * (1.0 - 0.25 * np.clip(off_centre, 0.0, 1.0)), -np.inf)
+    return int(np.argmax(score))
+
+
+def joint_votes(
+    labels: np.ndarray,
+    z_m: np.ndarray,
+    joints_uv: np.ndarray,
+    joints_z: np.ndarray,
+    n: int,
+    radius_px: int,
+    max_dz_m: float,
+) -> np.ndarray:
+    """Votes of a pose's joints for the components around their projections.
+
+    Each joint votes once for every component present in a square window of ``radius_px``
+    around its projection at a depth within ``max_dz_m`` of the joint's (a joint lies a few
+    centimetres behind the surface it projects onto).
+
+    Parameters
+    ----------
+    labels : ndarray (H, W) int32
+    z_m : ndarray (H, W) float32, metres
+    joints_uv : ndarray (J, 2) float, pixel column and row
+    joints_z : ndarray (J,) float, metres
+    n : int, number of components
+    radius_px : int
+    max_dz_m : float
+
+    Returns
+    -------
+    votes : ndarray (n + 1,) int, row 0 unused
+    """
+    h, w = labels.shape
+    votes = np.zeros(n + 1, np.int64)
+    for (u, v), zj in zip(joints_uv, joints_z):
+        if not (np.isfinite(u) and np.isfinite(v) and np.isfinite(zj)) or zj <= 0:
+            continue
+        c, r = int(round(u)), int(round(v))
+        r0, r1, c0, c1 = max(r - radius_px, 0), min(r + radius_px + 1, h), max(c - radius_px, 0), min(c + radius_px + 1, w)
+        if r0 >= r1 or c0 >= c1:
+            continue
+        lab = labels[r0:r1, c0:c1]
+        near = (lab > 0) & (np.abs(z_m[r0:r1, c0:c1] - zj) < max_dz_m)
+        votes[np.unique(lab[near])] += 1
+    votes[0] = 0
+    return votes

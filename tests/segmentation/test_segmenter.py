@@ -1,0 +1,107 @@
+"""The segmenter on a composed scene: floor, wall, an ellipsoid person, box distractors."""
+
+import numpy as np
+import pytest
+
+from rangetrack.io import ArraySequence
+from rangetrack.segmentation import BackgroundModel, Segmenter, mask_iou, segment_sequence
+
+from .scene import BOX, FLOOR, PERSON, Scene, iou, person_ellipsoids, person_joints_world, walking_clip
+
+
+@pytest.fixture(scope="module")
+def pole_scene():
+    # a thin pole: a component, but smaller than the person
+    return Scene(boxes=[((1.0, 0.0, 3.4), (1.2, 1.3, 3.6))])
+
+
+@pytest.fixture(scope="module")
+def walking(pole_scene):
+    return walking_clip(pole_scene, frames=16, seed=1)
+
+
+def test_walking_person_found_floor_and_pole_excluded(pole_scene, walking):
+    depth, ids, _ = walking
+    seq = ArraySequence(depth_mm=depth, intrinsics=pole_scene.intrinsics)
+    masks = segment_sequence(seq)
+    assert masks.shape == depth.shape and masks.dtype == bool
+    scores = mask_iou(masks, ids == PERSON)
+    assert scores.mean() >= 0.9, scores
+    assert not (masks & (ids == FLOOR)).any()
+    assert not (masks & (ids == BOX)).any()
+
+
+def test_near_joints_excludes_a_larger_person_sized_distractor():
+    # a box larger than the person, person-sized (1.9 m tall, 0.6 m wide), far from the pose
+    scene = Scene(boxes=[((0.9, 0.0, 3.3), (1.5, 1.9, 3.6))])
+    depth, ids, joints = walking_clip(scene, frames=6, seed=2)
+    seg = Segmenter(scene.intrinsics, (scene.height, scene.width))
+    for t in range(len(depth)):
+        mask = seg(depth[t], near_joints=joints[max(t - 1, 0)])
+        assert iou(mask, ids[t] == PERSON) >= 0.9
+        assert not (mask & (ids[t] == BOX)).any()
+
+
+def test_person_standing_still_from_the_first_frame(pole_scene):
+    rng = np.random.default_rng(3)
+    seg = Segmenter(pole_scene.intrinsics, (pole_scene.height, pole_scene.width))
+    for _ in range(40):  # past the absorption time: the person must not become background
+        depth, ids = pole_scene.render(person_ellipsoids(-0.3, 3.5), rng=rng)
+        assert iou(seg(depth), ids == PERSON) >= 0.9
+
+
+def test_given_background_separates_person_from_box_behind():
+    # a box right behind the person: no depth step large enough to split them, so only the
+    # background model can
+    scene = Scene(boxes=[((-0.6, 0.0, 3.72), (0.6, 1.9, 4.0))])
+    rng = np.random.default_rng(4)
+    empty = np.stack([scene.render(rng=rng)[0] for _ in range(5)])
+    seg = Segmenter(scene.intrinsics, (scene.height, scene.width), background=empty)
+    depth, ids = scene.render(person_ellipsoids(0.0, 3.5), rng=rng)
+    mask = seg(depth)
+    assert iou(mask, ids == PERSON) >= 0.85
+    assert (mask & (ids == BOX)).sum() <= 0.01 * (ids == BOX).sum()
+
+
+def test_background_model_from_frames_is_median_and_spread():
+    rng = np.random.default_rng(5)
+    frames = rng.integers(1000, 1100, size=(7, 4, 5)).astype(np.uint16)
+    frames[:5, 0, 0] = 0  # measured in fewer than half the frames: unknown
+    frames[:2, 1, 1] = 0  # dropouts: ignored
+    model = BackgroundModel.from_frames(frames, spread_factor=3.0)
+    z = frames.astype(float) / 1000
+    assert model.bg_m[0, 0] == 0
+    np.testing.assert_allclose(model.bg_m[1, 1], np.median(z[2:, 1, 1]), rtol=1e-6)
+    np.testing.assert_allclose(model.bg_m[2, 3], np.median(z[:, 2, 3]), rtol=1e-6)
+    mad = np.median(np.abs(z[:, 2, 3] - np.median(z[:, 2, 3])))
+    np.testing.assert_allclose(model.extra_thr_m[2, 3], 3.0 * 1.4826 * mad, rtol=1e-5)
+    assert model.certain.all() and not model.learning
+
+
+def test_all_zero_frame_gives_empty_mask_and_recovers(pole_scene, walking):
+    depth, ids, _ = walking
+    seg = Segmenter(pole_scene.intrinsics, (pole_scene.height, pole_scene.width))
+    seg(depth[0])
+    empty = seg(np.zeros_like(depth[1]))
+    assert empty.shape == depth[1].shape and not empty.any()
+    assert iou(seg(depth[2]), ids[2] == PERSON) >= 0.9
+
+
+def test_refuses_wrong_shapes(pole_scene):
+    seg = Segmenter(pole_scene.intrinsics, (pole_scene.height, pole_scene.width))
+    with pytest.raises(ValueError, match=r"depth_mm has shape \(10, 10\), expected \(120, 160\)"):
+        seg(np.zeros((10, 10), np.uint16))
+    with pytest.raises(ValueError, match="depth_mm has dtype float32, expected uint16"):
+        seg(np.zeros((120, 160), np.float32))
+    with pytest.raises(ValueError, match=r"background has shape \(2, 5, 5\), expected \(K, 120, 160\)"):
+        Segmenter(pole_scene.intrinsics, (120, 160), background=np.zeros((2, 5, 5), np.uint16))
+
+
+def test_joints_helper_projects_onto_person(pole_scene):
+    # guards the scene helper the near-joints test relies on
+    from rangetrack.camera import project
+
+    depth, ids = pole_scene.render(person_ellipsoids(0.0, 3.5), noise=0.0, dropout=0.0)
+    uv = np.round(project(pole_scene.cam_from_world(person_joints_world(0.0, 3.5)), pole_scene.intrinsics)).astype(int)
+    on_person = ids[uv[:, 1], uv[:, 0]] == PERSON
+    assert on_person[[0, 1, 2, 9, 12]].all()
