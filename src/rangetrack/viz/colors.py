@@ -19,9 +19,10 @@ MASK_COLOUR = (255, 255, 255)
 #: Background of panels, side view and text boxes.
 PANEL_BG = (24, 24, 28)
 
-#: The foreground's colour map: perceptually uniform, blue to yellow, with no green or orange
-#: in it, so neither skeleton colour can be mistaken for a depth.
-DEPTH_CMAP = "cividis"
+#: The foreground's colour map: a perceptual sequential map (ColorBrewer purple-blue), light
+#: near and dark far, with no green or orange in it, so neither skeleton colour can be mistaken
+#: for a depth, and no grey, so the person cannot be mistaken for the (grey) scene.
+DEPTH_CMAP = "PuBu"
 
 #: Percentiles of the valid depths that set the colour range when none is given: robust to
 #: the few flying pixels and far wall pixels that would otherwise squash the person's range.
@@ -30,12 +31,16 @@ RANGE_PERCENTILES = (2.0, 98.0)
 MIN_SPAN_MM = 300.0
 #: Grey levels of the background (pixels outside the mask), near to far: darker than the
 #: foreground's colours so the person stands out, still showing the scene's shape.
-BACKGROUND_GREY = (115.0, 40.0)
+BACKGROUND_GREY = (90.0, 30.0)
+#: Positions in the colour map of the far and the near end of the range: the near end stops
+#: short of white (the mask outline), the far end short of the darkest blue, so that the far
+#: side of the body does not sink into the dark background.
+CMAP_SPAN = (0.92, 0.2)
 
 
 @lru_cache(maxsize=8)
 def colormap_lut(name: str = DEPTH_CMAP) -> np.ndarray:
-    """A matplotlib colour map as a lookup table.
+    """A matplotlib colour map as a lookup table (the part :data:`CMAP_SPAN` of it).
 
     Returns
     -------
@@ -43,7 +48,7 @@ def colormap_lut(name: str = DEPTH_CMAP) -> np.ndarray:
     """
     from matplotlib import colormaps
 
-    rgba = colormaps[name](np.linspace(0.0, 1.0, 256))
+    rgba = colormaps[name](np.linspace(*CMAP_SPAN, 256))
     lut = np.round(rgba[:, :3] * 255.0).astype(np.uint8)
     lut.setflags(write=False)
     return lut
@@ -76,7 +81,7 @@ def depth_range_mm(depth_mm: np.ndarray, mask: np.ndarray | None = None) -> tupl
 
 
 def depth_colours(depth_mm: np.ndarray, near_mm: float, far_mm: float) -> np.ndarray:
-    """Colours of depths in the foreground colour map, near bright (yellow), far dark (blue).
+    """Colours of depths in the foreground colour map, near light, far dark.
 
     Parameters
     ----------

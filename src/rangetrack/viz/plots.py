@@ -79,9 +79,10 @@ def plot_error_over_time(
     ax.set_ylim(bottom=0)
     ax.set_xlim(t[0], t[-1] if len(t) > 1 else t[0] + 1)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8, frameon=False)
+    # Legend above the axes, beside a left-aligned title: never over the curves.
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=3, fontsize=8, frameon=False)
     if title:
-        ax.set_title(title)
+        ax.set_title(title, loc="left")
     return _save(fig, path)
 
 
@@ -114,9 +115,11 @@ def plot_per_joint_accuracy(
         ax.bar(x + (k - (len(names) - 1) / 2) * width, v, width, label=f"{name} (mean {np.nanmean(v):.3f})")
     ax.set_xticks(x, [n.replace("_", " ") for n in JOINT_NAMES], rotation=40, ha="right")
     ax.set_ylabel("accuracy")
-    ax.set_ylim(0, 1.0)
+    # Head room above 1 for the legend, so it never hides a bar.
+    ax.set_ylim(0, 1.13)
+    ax.set_yticks(np.linspace(0, 1, 6))
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper center", ncols=min(len(names), 4), fontsize=8, frameon=False)
     if title:
         ax.set_title(title)
     return _save(fig, path)
