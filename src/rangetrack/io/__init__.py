@@ -64,7 +64,11 @@ def open_sequence(path: str | os.PathLike) -> Sequence:
     for _, accepts, reader in _READERS:
         if accepts(path):
             return reader(path)
-    raise InputError(path, "unknown sequence format, expected .npz or a folder of depth PNGs")
+    raise InputError(
+        path,
+        "unknown sequence format, expected .npz, a folder of depth PNGs, EVAL .bin, ITOP .h5, "
+        "RealSense .bag or Azure Kinect .mkv",
+    )
 
 
 def write_track(track: Track, path: str | os.PathLike, sequence: Sequence | None = None) -> None:
@@ -73,3 +77,7 @@ def write_track(track: Track, path: str | os.PathLike, sequence: Sequence | None
     if ext not in _WRITERS:
         raise InputError(path, f"unknown track format '{ext}', expected one of {', '.join(sorted(_WRITERS))}")
     _WRITERS[ext](track, path, sequence)
+
+
+# Readers and writers of the other formats register themselves; last, as they use the registry.
+from . import formats  # noqa: E402,F401

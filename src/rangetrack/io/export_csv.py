@@ -1,0 +1,89 @@
+"""Track as CSV: ``frame,time,joint,x,y,z``, one row per (frame, joint), written frame by frame.
+
+Coordinates are the camera frame of FORMAT.md (x right, y down, z forward), metres; time in
+seconds. NaN coordinates are written as empty fields.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from typing import Iterator
+
+import numpy as np
+
+from ..joints import JOINT_NAMES, N_JOINTS
+from .atomic import atomic_path
+from .track import Track
+
+HEADER = "frame,time,joint,x,y,z\n"
+
+
+def frame_times(n: int, sequence=None, default_fps: float = 30.0) -> np.ndarray:
+    """Times of frames ``0..n-1`` in seconds: the sequence's timestamps, else ``frame / fps``.
+
+    A streamed sequence is not read again for its timestamps; its ``fps`` gives the times.
+    """
+    if sequence is not None and hasattr(sequence, "timestamp") and len(sequence) >= n:
+        return np.array([sequence.timestamp(t) for t in range(n)], dtype=np.float64)
+    fps = float(getattr(sequence, "fps", default_fps) or default_fps)
+    return np.arange(n, dtype=np.float64) / fps
+
+
+def _num(v: float) -> str:
+    return "" if not np.isfinite(v) else f"{v:.6f}"
+
+
+class CsvTrackWriter:
+    """Append frames to a CSV track file; memory does not grow with the number of frames.
+
+    Use as a context manager: the file appears under its name only when the block ends
+    without an exception (atomic).
+    """
+
+    def __init__(self, fh):
+        self._fh = fh
+        fh.write(HEADER)
+
+    def write(self, frame: int, time_s: float, joints: np.ndarray) -> None:
+        """Write one frame: ``joints`` (15, 3) float, camera frame, metres."""
+        j = np.asarray(joints, dtype=np.float64).reshape(N_JOINTS, 3)
+        t = f"{time_s:.6f}"
+        self._fh.write(
+            "".join(f"{frame},{t},{name},{_num(x)},{_num(y)},{_num(z)}\n" for name, (x, y, z) in zip(JOINT_NAMES, j))
+        )
+
+
+@contextlib.contextmanager
+def open_csv_writer(path: str | os.PathLike) -> Iterator[CsvTrackWriter]:
+    """A :class:`CsvTrackWriter` on ``path``, written atomically."""
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
+        yield CsvTrackWriter(fh)
+
+
+def save_track_csv(track: Track, path: str | os.PathLike, sequence=None) -> None:
+    """Write a whole track as CSV (times from ``sequence`` when given, else frame / 30)."""
+    times = frame_times(len(track), sequence)
+    with open_csv_writer(path) as w:
+        for t in range(len(track)):
+            w.write(t, times[t], track.joints[t])
+
+
+def load_track_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """Read a CSV track back: ``joints`` (T, 15, 3) metres (NaN for empty fields), ``times`` (T,) s."""
+    import csv
+
+    rows = {}
+    times = {}
+    with open(path, encoding="utf-8", newline="") as fh:
+        for r in csv.DictReader(fh):
+            t = int(r["frame"])
+            times[t] = float(r["time"])
+            rows.setdefault(t, {})[r["joint"]] = [float(r[k]) if r[k] else np.nan for k in "xyz"]
+    n = max(rows) + 1 if rows else 0
+    joints = np.full((n, N_JOINTS, 3), np.nan)
+    for t, per in rows.items():
+        for i, name in enumerate(JOINT_NAMES):
+            if name in per:
+                joints[t, i] = per[name]
+    return joints, np.array([times.get(t, np.nan) for t in range(n)])

@@ -1,0 +1,62 @@
+"""Track as JSON lines: one object per frame, written frame by frame.
+
+``{"frame": 0, "time": 0.0, "joints": {"head": [x, y, z], ...}, "scale": 1.0, "proposal": 0,
+"objective": 12.3}`` -- camera frame of FORMAT.md, metres, seconds; NaN becomes ``null``
+(JSON has no NaN), e.g. the objective of a frame where the track was lost.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+from typing import Iterator
+
+import numpy as np
+
+from ..joints import JOINT_NAMES, N_JOINTS
+from .atomic import atomic_path
+from .export_csv import frame_times
+from .track import Track
+
+
+def _f(v) -> float | None:
+    v = float(v)
+    return round(v, 6) if math.isfinite(v) else None
+
+
+class JsonlTrackWriter:
+    """Append frames to a JSON-lines track file; memory does not grow with the number of frames."""
+
+    def __init__(self, fh):
+        self._fh = fh
+
+    def write(self, frame: int, time_s: float, joints, scale=float("nan"), proposal: int = 0,
+              objective=float("nan")) -> None:
+        """Write one frame: ``joints`` (15, 3) float, camera frame, metres."""
+        j = np.asarray(joints, dtype=np.float64).reshape(N_JOINTS, 3)
+        obj = {
+            "frame": int(frame),
+            "time": _f(time_s),
+            "joints": {name: [_f(c) for c in xyz] for name, xyz in zip(JOINT_NAMES, j)},
+            "scale": _f(scale),
+            "proposal": int(proposal),
+            "objective": _f(objective),
+        }
+        self._fh.write(json.dumps(obj, allow_nan=False) + "\n")
+
+
+@contextlib.contextmanager
+def open_jsonl_writer(path: str | os.PathLike) -> Iterator[JsonlTrackWriter]:
+    """A :class:`JsonlTrackWriter` on ``path``, written atomically."""
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        yield JsonlTrackWriter(fh)
+
+
+def save_track_jsonl(track: Track, path: str | os.PathLike, sequence=None) -> None:
+    """Write a whole track as JSON lines (times from ``sequence`` when given, else frame / 30)."""
+    times = frame_times(len(track), sequence)
+    with open_jsonl_writer(path) as w:
+        for t in range(len(track)):
+            w.write(t, times[t], track.joints[t], track.scale[t], track.proposal[t], track.objective[t])
