@@ -1,0 +1,233 @@
+"""Compiled kernels of the synthetic renderer: ray casting against analytic primitives.
+
+Primitive layout: see :mod:`.body`. Kernels trust their input (contiguous float64 arrays,
+unit normals, positive radii); the wrappers in :mod:`.render` validate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+_INF = np.inf
+_EPS_T = 1e-6
+
+
+@numba.njit(cache=True)
+def intersect(kind, prm, ox, oy, oz, dx, dy, dz):
+    """Smallest ray parameter t > 0 where ``o + t d`` (|d| = 1) meets the primitive, else inf."""
+    if kind == 0 or kind == 2:  # ellipsoid or box, in their local frame
+        px = ox - prm[0]
+        py = oy - prm[1]
+        pz = oz - prm[2]
+        lx = prm[3] * px + prm[4] * py + prm[5] * pz
+        ly = prm[6] * px + prm[7] * py + prm[8] * pz
+        lz = prm[9] * px + prm[10] * py + prm[11] * pz
+        ex = prm[3] * dx + prm[4] * dy + prm[5] * dz
+        ey = prm[6] * dx + prm[7] * dy + prm[8] * dz
+        ez = prm[9] * dx + prm[10] * dy + prm[11] * dz
+        if kind == 0:
+            lx /= prm[12]
+            ly /= prm[13]
+            lz /= prm[14]
+            ex /= prm[12]
+            ey /= prm[13]
+            ez /= prm[14]
+            a = ex * ex + ey * ey + ez * ez
+            b = lx * ex + ly * ey + lz * ez
+            c = lx * lx + ly * ly + lz * lz - 1.0
+            disc = b * b - a * c
+            if disc < 0.0:
+                return _INF
+            sq = math.sqrt(disc)
+            t = (-b - sq) / a
+            if t > _EPS_T:
+                return t
+            t = (-b + sq) / a
+            return t if t > _EPS_T else _INF
+        tnear = -_INF
+        tfar = _INF
+        for axis in range(3):
+            if axis == 0:
+                lo, ld, hh = lx, ex, prm[12]
+            elif axis == 1:
+                lo, ld, hh = ly, ey, prm[13]
+            else:
+                lo, ld, hh = lz, ez, prm[14]
+            if abs(ld) < 1e-15:
+                if lo < -hh or lo > hh:
+                    return _INF
+                continue
+            t1 = (-hh - lo) / ld
+            t2 = (hh - lo) / ld
+            if t1 > t2:
+                t1, t2 = t2, t1
+            if t1 > tnear:
+                tnear = t1
+            if t2 < tfar:
+                tfar = t2
+        if tnear > tfar or tfar <= _EPS_T:
+            return _INF
+        return tnear if tnear > _EPS_T else tfar
+    if kind == 1:  # round cone (Quilez's closed form: swept sphere body, then the end caps)
+        bax = prm[3] - prm[0]
+        bay = prm[4] - prm[1]
+        baz = prm[5] - prm[2]
+        oax = ox - prm[0]
+        oay = oy - prm[1]
+        oaz = oz - prm[2]
+        obx = ox - prm[3]
+        oby = oy - prm[4]
+        obz = oz - prm[5]
+        ra = prm[6]
+        rb = prm[7]
+        rr = ra - rb
+        m0 = bax * bax + bay * bay + baz * baz
+        m1 = bax * oax + bay * oay + baz * oaz
+        m2 = bax * dx + bay * dy + baz * dz
+        m3 = dx * oax + dy * oay + dz * oaz
+        m5 = oax * oax + oay * oay + oaz * oaz
+        m6 = obx * dx + oby * dy + obz * dz
+        m7 = obx * obx + oby * oby + obz * obz
+        d2 = m0 - rr * rr
+        k2 = d2 - m2 * m2
+        k1 = d2 * m3 - m1 * m2 + m2 * rr * ra
+        k0 = d2 * m5 - m1 * m1 + m1 * rr * ra * 2.0 - m0 * ra * ra
+        h = k1 * k1 - k0 * k2
+        if h < 0.0:
+            return _INF
+        if abs(k2) > 1e-15:
+            t = (-math.sqrt(h) - k1) / k2
+            y = m1 - ra * rr + t * m2
+            if y > 0.0 and y < d2 and t > _EPS_T:
+                return t
+        best = _INF
+        h1 = m3 * m3 - m5 + ra * ra
+        if h1 > 0.0:
+            t = -m3 - math.sqrt(h1)
+            if t > _EPS_T:
+                best = t
+        h2 = m6 * m6 - m7 + rb * rb
+        if h2 > 0.0:
+            t = -m6 - math.sqrt(h2)
+            if t > _EPS_T and t < best:
+                best = t
+        return best
+    # plane
+    den = prm[0] * dx + prm[1] * dy + prm[2] * dz
+    if abs(den) < 1e-12:
+        return _INF
+    t = (prm[3] - (prm[0] * ox + prm[1] * oy + prm[2] * oz)) / den
+    return t if t > _EPS_T else _INF
+
+
+@numba.njit(cache=True)
+def bounding_sphere(kind, prm):
+    """Centre and radius of a sphere holding the primitive (radius inf for a plane)."""
+    if kind == 0:
+        return prm[0], prm[1], prm[2], max(prm[12], max(prm[13], prm[14]))
+    if kind == 2:
+        return prm[0], prm[1], prm[2], math.sqrt(prm[12] ** 2 + prm[13] ** 2 + prm[14] ** 2)
+    if kind == 1:
+        hx = 0.5 * (prm[3] - prm[0])
+        hy = 0.5 * (prm[4] - prm[1])
+        hz = 0.5 * (prm[5] - prm[2])
+        half = math.sqrt(hx * hx + hy * hy + hz * hz)
+        return prm[0] + hx, prm[1] + hy, prm[2] + hz, half + max(prm[6], prm[7])
+    return 0.0, 0.0, 0.0, _INF
+
+
+@numba.njit(cache=True)
+def screen_box(kind, prm, ox, oy, oz, fx, fy, cx, cy, width, height):
+    """Pixel range [u0, u1] x [v0, v1] that holds the primitive's image (possibly empty)."""
+    sx, sy, sz, r = bounding_sphere(kind, prm)
+    sx -= ox
+    sy -= oy
+    sz -= oz
+    if r == _INF or sz - r <= 1e-3:
+        if r != _INF and sz + r <= 1e-3:
+            return 0, -1, 0, -1  # wholly behind the camera
+        return 0, width - 1, 0, height - 1
+    zn = sz - r
+    zf = sz + r
+    # x/z over the sphere's bounding box is extreme at its corners (z > 0 there).
+    umin = cx + fx * min((sx - r) / zn, (sx - r) / zf)
+    umax = cx + fx * max((sx + r) / zn, (sx + r) / zf)
+    vmin = cy + fy * min((sy - r) / zn, (sy - r) / zf)
+    vmax = cy + fy * max((sy + r) / zn, (sy + r) / zf)
+    u0 = max(0, int(math.floor(umin)))
+    u1 = min(width - 1, int(math.ceil(umax)))
+    v0 = max(0, int(math.floor(vmin)))
+    v1 = min(height - 1, int(math.ceil(vmax)))
+    return u0, u1, v0, v1
+
+
+@numba.njit(cache=True)
+def raycast(kinds, params, ox, oy, oz, fx, fy, cx, cy, depth_z, index):
+    """Nearest surface per pixel.
+
+    Parameters
+    ----------
+    kinds : (P,) int64
+    params : (P, 16) float64, camera-oriented frame, metres
+    ox, oy, oz : ray origin (the camera centre, or the projector's)
+    fx, fy, cx, cy : pinhole intrinsics (pixel directions from the origin, axes of the frame)
+    depth_z : (H, W) float64, out: z of the nearest hit (inf where nothing is hit)
+    index : (H, W) int32, out: index of the primitive hit, -1 for none
+    """
+    height, width = depth_z.shape
+    tbest = np.full((height, width), _INF)
+    index[:, :] = -1
+    for p in range(kinds.shape[0]):
+        k = kinds[p]
+        prm = params[p]
+        u0, u1, v0, v1 = screen_box(k, prm, ox, oy, oz, fx, fy, cx, cy, width, height)
+        for v in range(v0, v1 + 1):
+            ry = (v - cy) / fy
+            for u in range(u0, u1 + 1):
+                rx = (u - cx) / fx
+                inv = 1.0 / math.sqrt(rx * rx + ry * ry + 1.0)
+                t = intersect(k, prm, ox, oy, oz, rx * inv, ry * inv, inv)
+                if t < tbest[v, u]:
+                    tbest[v, u] = t
+                    index[v, u] = p
+    for v in range(height):
+        ry = (v - cy) / fy
+        for u in range(width):
+            rx = (u - cx) / fx
+            inv = 1.0 / math.sqrt(rx * rx + ry * ry + 1.0)
+            depth_z[v, u] = oz + tbest[v, u] * inv
+
+
+@numba.njit(cache=True)
+def projector_shadow(depth_z, depth_proj, fx, cx, baseline, tol_abs, tol_rel, shadow):
+    """Pixels of the camera image the projector cannot light (shadow mapping).
+
+    The projector sits at x = ``baseline`` with the camera's orientation and intrinsics, so a
+    camera pixel (u, v) at depth z lands on projector pixel (u - fx * baseline / z, v). It is lit
+    when no surface of the projector's own depth image lies in front of it; the test takes the
+    farther of the two neighbouring projector pixels so sampling never invents a shadow.
+
+    Parameters
+    ----------
+    depth_z, depth_proj : (H, W) float64, z in metres (inf = nothing)
+    fx, cx : intrinsics; baseline : metres
+    tol_abs, tol_rel : depth tolerance in metres, and per metre of depth
+    shadow : (H, W) bool, out
+    """
+    height, width = depth_z.shape
+    for v in range(height):
+        for u in range(width):
+            z = depth_z[v, u]
+            shadow[v, u] = False
+            if not (z < _INF):
+                continue
+            up = u - fx * baseline / z
+            i0 = int(math.floor(up))
+            if i0 < 0 or i0 + 1 >= width:
+                continue
+            zp = max(depth_proj[v, i0], depth_proj[v, i0 + 1])
+            if z > zp + tol_abs + tol_rel * z:
+                shadow[v, u] = True

@@ -1,0 +1,157 @@
+"""Synthetic sequences end to end: motion -> body -> scene and camera -> ray casting -> sensor."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ..errors import InputError
+from ..io import ArraySequence
+from ..joints import N_JOINTS
+from . import _kernels
+from .body import N_PARTS, Subject, body_primitives
+from .motions import motion_points
+from .render import Scene, place_camera, render_depth, scene_primitives
+from .sensors import KINECT_BASELINE, imperfect_mask, kinect_measure, make_sensor, tof_measure
+from .skeleton import POINT_INDEX
+
+
+def _turn(points: np.ndarray, yaw_deg: float) -> np.ndarray:
+    """Rotate points about the vertical axis through the first frame's pelvis."""
+    a = np.deg2rad(yaw_deg)
+    rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    pivot = points[0, POINT_INDEX["pelvis"]] * np.array([1.0, 0.0, 1.0])
+    return (points - pivot) @ rot.T
+
+
+def _face_forward(points: np.ndarray) -> np.ndarray:
+    """Turn a motion so its first frame faces +z with the pelvis above the origin."""
+    lat = points[0, POINT_INDEX["left_hip"]] - points[0, POINT_INDEX["right_hip"]]
+    facing = np.cross(lat, [0.0, 1.0, 0.0])
+    return _turn(points, -np.rad2deg(np.arctan2(facing[0], facing[2])))
+
+
+def make_sequence(
+    motion: str | None = None,
+    frames: int = 300,
+    seed: int = 0,
+    sensor: str = "kinect",
+    resolution: tuple[int, int] | None = (320, 240),
+    bvh: str | os.PathLike | None = None,
+    fps: float = 30.0,
+    progress: bool = False,
+) -> ArraySequence:
+    """Render a synthetic depth sequence with ground truth.
+
+    Parameters
+    ----------
+    motion : str, a name of :func:`rangetrack.synth.list_motions` (ignored when ``bvh`` is given)
+    frames : int, number of frames (a motion capture clip may be shorter: it is not looped)
+    seed : int, seeds the subject, its motion's variation, camera, scene and sensor noise
+    sensor : "kinect" or "tof"
+    resolution : (width, height) in pixels, or None for the sensor's native size
+    bvh : path of a BVH file (y up, metres) to use instead of a named motion
+    fps : float, frame rate
+    progress : bool, show a progress bar on stderr
+
+    Returns
+    -------
+    ArraySequence
+        ``depth_mm`` (T, H, W) uint16 as the sensor measures it; ``mask`` (T, H, W) bool, a
+        realistically imperfect foreground mask; ``joints`` (T, 15, 3) float64, ground truth in
+        the camera frame, metres; ``extras``: ``mask_true`` (T, H, W) uint8 (the exact person
+        mask), ``subject_height`` () float64 metres, ``cam_from_world`` (3, 4) float64 (world: y up,
+        floor y = 0).
+
+    Raises
+    ------
+    InputError
+        Unknown motion or sensor, bad resolution or frame count, unreadable BVH file.
+    """
+    if motion is None and bvh is None:
+        raise InputError("--motion", "no motion given, expected --motion NAME or --bvh FILE")
+    if int(frames) < 1:
+        raise InputError("--frames", f"{frames}, expected a positive number of frames")
+    model = make_sensor(sensor, resolution)
+    rng = np.random.default_rng(seed)
+    subject = Subject.random(rng)
+    points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)
+    if bvh is not None or motion not in _procedural_names():
+        points = _face_forward(points)
+    points = _turn(points, rng.uniform(-10.0, 10.0))
+    body_kinds, body_params = body_primitives(points, subject)
+    scene = Scene.random(points, rng)
+    pose = place_camera(points, model.intrinsics, model.width, model.height, rng)
+    kinds, params_cam = scene_primitives(body_kinds, body_params, scene, pose)
+    feet_cam = pose.to_cam(points[:, [POINT_INDEX[n] for n in ("left_foot", "right_foot", "left_toe", "right_toe")]])
+
+    t_count, h, w = points.shape[0], model.height, model.width
+    depth_mm = np.zeros((t_count, h, w), dtype=np.uint16)
+    mask = np.zeros((t_count, h, w), dtype=bool)
+    mask_true = np.zeros((t_count, h, w), dtype=np.uint8)
+    shadow = np.zeros((h, w), dtype=bool)
+    k = model.intrinsics
+    floor_index = N_PARTS  # the scene's first primitive is the floor
+    for t in tqdm(range(t_count), desc=f"render {motion or Path(bvh).stem}", disable=not progress, leave=False):
+        z, index = render_depth(kinds, params_cam[t], k, w, h)
+        person = (index >= 0) & (index < N_PARTS)
+        if model.has_shadow:
+            z_proj, _ = render_depth(kinds, params_cam[t], k, w, h, origin=(KINECT_BASELINE, 0.0, 0.0))
+            _kernels.projector_shadow(z, z_proj, k.fx, k.cx, KINECT_BASELINE, 0.01, 0.01, shadow)
+            measured = kinect_measure(z, shadow, model, rng)
+        else:
+            measured = tof_measure(z, model, rng)
+        floor_near_feet = _floor_near(z, index == floor_index, feet_cam[t], k, 0.12)
+        depth_mm[t] = measured
+        mask_true[t] = person
+        mask[t] = imperfect_mask(person, measured, floor_near_feet, rng)
+
+    joints = pose.to_cam(points[:, :N_JOINTS])
+    cam_from_world = np.concatenate([pose.cam_from_world, pose.translation[:, None]], axis=1)
+    name = f"{motion if bvh is None else Path(bvh).stem}_s{seed}_{model.name}"
+    return ArraySequence(
+        depth_mm=depth_mm,
+        intrinsics=k,
+        mask=mask,
+        joints=joints,
+        fps=float(fps),
+        timestamps_s=np.arange(t_count) / fps,
+        name=name,
+        extras={
+            "mask_true": mask_true,
+            "subject_height": np.float64(subject.height),
+            "cam_from_world": cam_from_world,
+        },
+    )
+
+
+def _floor_near(z: np.ndarray, floor: np.ndarray, points_cam: np.ndarray, k, radius: float) -> np.ndarray:
+    """Floor pixels whose surface point is within ``radius`` metres of one of ``points_cam`` (N, 3)."""
+    h, w = z.shape
+    out = np.zeros((h, w), dtype=bool)
+    for p in points_cam:
+        if p[2] <= radius:
+            continue
+        reach = (max(k.fx, k.fy) * radius) / (p[2] - radius)
+        u, v = k.fx * p[0] / p[2] + k.cx, k.fy * p[1] / p[2] + k.cy
+        u0, u1 = max(0, int(u - reach)), min(w, int(u + reach) + 2)
+        v0, v1 = max(0, int(v - reach)), min(h, int(v + reach) + 2)
+        if u0 >= u1 or v0 >= v1:
+            continue
+        zz = z[v0:v1, u0:u1]
+        vv, uu = np.mgrid[v0:v1, u0:u1]
+        x = (uu - k.cx) * zz / k.fx - p[0]
+        y = (vv - k.cy) * zz / k.fy - p[1]
+        with np.errstate(invalid="ignore"):
+            d2 = x * x + y * y + (zz - p[2]) ** 2
+        out[v0:v1, u0:u1] |= floor[v0:v1, u0:u1] & (d2 < radius * radius)
+    return out
+
+
+def _procedural_names() -> set[str]:
+    from .motions import PROCEDURAL
+
+    return set(PROCEDURAL)

@@ -1,0 +1,290 @@
+"""Motions: procedural ones for the paper's hard cases, and motion capture (BVH).
+
+Each procedural motion is a list of key poses (joint angles of :mod:`.skeleton`) with durations.
+A sequence starts in the reset pose (standing, facing the camera, arms slightly away from the
+body), holds it for about half a second, moves into the motion over about 0.5-1 s, and then
+repeats the motion's cycle until the requested length. Key poses are joined by monotone cubic
+(PCHIP) interpolation, so angles are smooth and never overshoot the key values; a per-seed speed
+and amplitude variation keeps two sequences of the same motion from being identical. Every
+frame is then lowered onto the floor at its lowest body point (:func:`.skeleton.ground_contact`),
+so feet, knees, hands or the pelvis rest on the floor as the pose calls for.
+
+Motion capture names (``cmu_131_01`` ...) resolve to ``scaled_131_01.bvh`` in the mocap folder
+(``$RANGETRACK_MOCAP_DIR``, else ``../shared/data/mocap`` beside the project).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from ..errors import InputError
+from .bvh import points_from_bvh, read_bvh
+from .skeleton import NEUTRAL, PARAM_INDEX, PARAMS, POINT_INDEX, ground_contact, points_from_angles, pose_vector
+
+
+@dataclass(frozen=True)
+class Key:
+    """A key pose reached ``dt`` seconds after the previous key.
+
+    ``pose`` overrides the motion's base pose (itself over :data:`.skeleton.NEUTRAL`); ``free``
+    keys keep their angles out of the per-seed amplitude variation (e.g. a full turn).
+    """
+
+    dt: float
+    pose: dict
+
+
+@dataclass(frozen=True)
+class ProceduralMotion:
+    """A motion built from key poses.
+
+    Attributes
+    ----------
+    name : str
+    difficulty : "easy", "medium" or "hard" (for balancing benchmark splits)
+    base : dict, angles every action key starts from
+    enter : list of Key, from the reset pose into the motion (played once)
+    cycle : list of Key, repeated until the sequence is long enough
+    exact : tuple of str, parameters kept out of the amplitude variation (turns, travel)
+    description : str
+    """
+
+    name: str
+    difficulty: str
+    base: dict
+    enter: tuple
+    cycle: tuple
+    exact: tuple = ()
+    description: str = ""
+
+    def params(self, frames: int, fps: float, rng: np.random.Generator) -> np.ndarray:
+        """Joint angles per frame, ndarray (frames, len(PARAMS)) float64."""
+        speed = rng.uniform(0.85, 1.15)
+        amp = rng.uniform(0.9, 1.1)
+        neutral = pose_vector()
+        exact = np.array([p in self.exact or p in ("root_x", "root_z", "lift") for p in PARAMS])
+
+        def vec(pose: dict) -> np.ndarray:
+            v = pose_vector(**{**self.base, **pose})
+            dev = (v - neutral) * amp
+            return np.where(exact, v, neutral + dev)
+
+        times = [0.0, rng.uniform(0.4, 0.7)]
+        poses = [neutral, neutral]
+        duration = (frames - 1) / fps
+        for k in self.enter:
+            times.append(times[-1] + k.dt / speed)
+            poses.append(vec(k.pose))
+        while times[-1] <= duration + 0.5:
+            for k in self.cycle:
+                times.append(times[-1] + k.dt / speed)
+                poses.append(vec(k.pose))
+        t = np.arange(frames) / fps
+        return PchipInterpolator(np.array(times), np.array(poses), axis=0)(t)
+
+    def points(self, frames: int, fps: float, rng: np.random.Generator, height: float) -> np.ndarray:
+        """Body points per frame: ndarray (frames, N_POINTS, 3), world frame (y up, floor y=0), metres."""
+        params = self.params(frames, fps, rng)
+        pts = points_from_angles(params, height)
+        return ground_contact(pts, height, lift=params[:, PARAM_INDEX["lift"]])
+
+
+def _waves(side: str, n: int, period: float = 0.5) -> list:
+    c = side[0]
+    up = {f"{c}_sh_abd": 100.0, f"{c}_sh_twist": 90.0, f"{c}_elbow": 85.0, f"{c}_sh_flex": 10.0}
+    keys = [Key(0.8, up)]
+    for i in range(n):
+        keys.append(Key(period / 2, {**up, f"{c}_elbow": 55.0 if i % 2 == 0 else 115.0}))
+    keys += [Key(0.3, up), Key(0.7, {}), Key(0.5, {})]
+    return keys
+
+
+_STANCE_WIDE = {"l_hip_abd": 12.0, "r_hip_abd": 12.0, "l_knee": 18.0, "r_knee": 18.0,
+                "pitch": 12.0, "l_hip_flex": 20.0, "r_hip_flex": 20.0}  # fmt: skip
+_GUARD = {"l_sh_flex": 45.0, "r_sh_flex": 45.0, "l_elbow": 105.0, "r_elbow": 105.0,
+          "l_sh_abd": 20.0, "r_sh_abd": 20.0}  # fmt: skip
+
+
+def _kick(side: str) -> list:
+    c = side[0]
+    chamber = {**_GUARD, f"{c}_hip_flex": 80.0, f"{c}_knee": 95.0, "spine_bend": -8.0}
+    extend = {**_GUARD, f"{c}_hip_flex": 88.0, f"{c}_knee": 8.0, f"{c}_ankle": 35.0, "spine_bend": -14.0}
+    return [Key(0.35, chamber), Key(0.15, extend), Key(0.2, chamber), Key(0.35, _GUARD), Key(0.5, _GUARD)]
+
+
+def _cartwheel(direction: float) -> list:
+    star = {"l_sh_abd": 165.0, "r_sh_abd": 165.0, "l_hip_abd": 28.0, "r_hip_abd": 28.0}
+    spread = {**star, "l_hip_abd": 45.0, "r_hip_abd": 45.0, "l_elbow": 0.0, "r_elbow": 0.0}
+    travel = -1.1 * direction
+    start_roll = 0.0 if direction > 0 else 360.0
+    x0 = 0.0 if direction > 0 else -1.1
+    keys = [Key(0.8, {**star, "roll": start_roll, "root_x": x0})]
+    for q in range(1, 5):
+        keys.append(
+            Key(0.38, {**spread, "roll": start_roll + direction * 90.0 * q, "root_x": x0 + travel * q / 4})
+        )
+    end = {"roll": start_roll + direction * 360.0, "root_x": x0 + travel}
+    keys += [Key(0.5, {**star, **end}), Key(0.8, end), Key(0.6, end)]
+    return keys
+
+
+_SQUAT = {"pitch": 35.0, "l_hip_flex": 135.0, "r_hip_flex": 135.0, "l_knee": 130.0, "r_knee": 130.0,
+          "l_ankle": -30.0, "r_ankle": -30.0, "l_sh_flex": 50.0, "r_sh_flex": 50.0, "spine_bend": 10.0,
+          "root_z": -0.1}  # fmt: skip
+_SIT = {"pitch": -8.0, "l_hip_flex": 80.0, "r_hip_flex": 80.0, "l_knee": 25.0, "r_knee": 25.0,
+        "l_ankle": 10.0, "r_ankle": 10.0, "l_sh_flex": -25.0, "r_sh_flex": -25.0, "l_sh_abd": 18.0,
+        "r_sh_abd": 18.0, "spine_bend": 12.0, "root_z": -0.35}  # fmt: skip
+
+_ARMS_UP = {"l_sh_flex": 172.0, "r_sh_flex": 172.0, "l_sh_abd": 8.0, "r_sh_abd": 8.0, "l_elbow": 0.0, "r_elbow": 0.0}
+
+
+def _handstand(lead: str) -> list:
+    c, o = lead[0], ("r" if lead[0] == "l" else "l")
+    lunge = {**_ARMS_UP, "pitch": 80.0, f"{c}_hip_flex": 95.0, f"{c}_knee": 40.0, f"{o}_hip_flex": -5.0,
+             "head_pitch": -30.0}  # fmt: skip
+    kick = {**_ARMS_UP, "pitch": 135.0, f"{c}_hip_flex": 70.0, f"{c}_knee": 30.0, f"{o}_hip_flex": -20.0,
+            "head_pitch": -35.0}  # fmt: skip
+    inverted = {**_ARMS_UP, "pitch": 180.0, "head_pitch": -35.0, "l_ankle": 30.0, "r_ankle": 30.0,
+                "l_hip_abd": 6.0, "r_hip_abd": 6.0}  # fmt: skip
+    sway = {**inverted, "pitch": 172.0, "l_hip_flex": 10.0, "r_hip_flex": 10.0}
+    return [
+        Key(0.8, _ARMS_UP), Key(0.9, lunge), Key(0.5, kick), Key(0.5, inverted), Key(0.8, sway),
+        Key(0.8, inverted), Key(0.5, kick), Key(0.5, lunge), Key(0.9, _ARMS_UP), Key(0.8, {}), Key(0.6, {}),
+    ]  # fmt: skip
+
+
+def _tennis() -> list:
+    ready = {**_STANCE_WIDE, "r_sh_flex": 35.0, "r_elbow": 60.0, "l_sh_flex": 35.0, "l_elbow": 70.0,
+             "l_sh_hadd": 25.0, "r_sh_hadd": 15.0}  # fmt: skip
+    back = {**_STANCE_WIDE, "spine_twist": -55.0, "yaw": -25.0, "r_sh_abd": 75.0, "r_sh_hadd": -45.0,
+            "r_elbow": 35.0, "r_sh_flex": 10.0, "l_sh_flex": 60.0, "l_sh_hadd": 50.0, "l_elbow": 30.0}  # fmt: skip
+    contact = {**_STANCE_WIDE, "spine_twist": 10.0, "yaw": 0.0, "r_sh_abd": 70.0, "r_sh_hadd": 20.0,
+               "r_elbow": 20.0, "r_sh_flex": 20.0, "l_sh_flex": 30.0, "l_elbow": 60.0}  # fmt: skip
+    follow = {**_STANCE_WIDE, "spine_twist": 50.0, "yaw": 25.0, "r_sh_flex": 95.0, "r_sh_hadd": 85.0,
+              "r_elbow": 75.0, "r_sh_abd": 20.0, "l_sh_flex": 15.0, "l_elbow": 80.0}  # fmt: skip
+    return [Key(0.7, back), Key(0.25, back), Key(0.12, contact), Key(0.14, follow), Key(0.3, follow),
+            Key(0.8, ready), Key(0.5, ready)]  # fmt: skip
+
+
+_CROSS = {"l_sh_flex": 80.0, "r_sh_flex": 80.0, "l_sh_hadd": 25.0, "r_sh_hadd": 25.0, "l_sh_twist": -90.0,
+          "r_sh_twist": -90.0, "l_elbow": 100.0, "r_elbow": 100.0, "l_sh_abd": 0.0, "r_sh_abd": 0.0}  # fmt: skip
+_OPEN = {"l_sh_abd": 80.0, "r_sh_abd": 80.0, "l_elbow": 20.0, "r_elbow": 20.0}
+_BEND = {"pitch": 55.0, "l_hip_flex": 55.0, "r_hip_flex": 55.0, "spine_bend": 35.0, "l_sh_flex": 80.0,
+         "r_sh_flex": 80.0, "l_knee": 8.0, "r_knee": 8.0, "root_z": -0.08, "head_pitch": -20.0}  # fmt: skip
+
+PROCEDURAL: dict[str, ProceduralMotion] = {
+    m.name: m
+    for m in (
+        ProceduralMotion("wave", "easy", {}, (), tuple(_waves("right", 6) + _waves("left", 6)),
+                         description="waving with one hand, then the other"),
+        ProceduralMotion("arms_cross", "medium", {}, (),
+                         (Key(1.0, _CROSS), Key(0.8, _CROSS), Key(0.9, _OPEN), Key(0.5, _OPEN), Key(0.8, {}),
+                          Key(0.5, {})), description="arms crossing in front of the body"),
+        ProceduralMotion("bend_forward", "medium", {}, (),
+                         (Key(1.2, _BEND), Key(0.8, _BEND), Key(1.2, {}), Key(0.6, {})),
+                         description="bending forward at the hips, arms hanging"),
+        ProceduralMotion("turn_sideways", "hard", {}, (),
+                         (Key(1.2, {"yaw": 90.0}), Key(0.8, {"yaw": 90.0}), Key(1.2, {}), Key(0.5, {}),
+                          Key(1.2, {"yaw": -90.0}), Key(0.8, {"yaw": -90.0}), Key(1.2, {}), Key(0.5, {})),
+                         exact=("yaw",), description="turning sideways to the camera and back (self-occlusion)"),
+        ProceduralMotion("kick", "hard", {}, (Key(0.6, _GUARD),), tuple(_kick("right") + _kick("left")),
+                         description="front kicks, alternating legs, arms in guard"),
+        ProceduralMotion("tennis_swing", "hard", {}, (Key(0.8, {**_STANCE_WIDE, "r_sh_flex": 35.0, "r_elbow": 60.0,
+                         "l_sh_flex": 35.0, "l_elbow": 70.0}),), tuple(_tennis()), exact=("yaw",),
+                         description="fast forehand swings with torso twist"),
+        ProceduralMotion("sit_floor", "hard", {}, (),
+                         (Key(1.3, _SQUAT), Key(1.0, _SIT), Key(2.0, _SIT), Key(1.0, _SQUAT), Key(1.2, {}),
+                          Key(0.8, {})), description="sitting down on the floor and standing up"),
+        ProceduralMotion("hand_stand", "hard", {}, (), tuple(_handstand("left") + _handstand("right")),
+                         exact=("pitch",), description="kicking up into a hand stand and back down"),
+        ProceduralMotion("cartwheel", "hard", {}, (), tuple(_cartwheel(1.0) + _cartwheel(-1.0)),
+                         exact=("roll",), description="cart-wheels to the side and back"),
+    )
+}  # fmt: skip
+
+
+def mocap_dir() -> Path | None:
+    """The folder of motion capture files, or None when there is none."""
+    env = os.environ.get("RANGETRACK_MOCAP_DIR")
+    candidates = [Path(env)] if env else []
+    here = Path(__file__).resolve()
+    candidates += [here.parents[3].parent / "shared" / "data" / "mocap", Path("/work/shared/data/mocap")]
+    for c in candidates:
+        if c.is_dir():
+            return c
+    return None
+
+
+def mocap_motions() -> dict[str, Path]:
+    """Motion capture motions found: name (``cmu_131_01``) -> BVH path."""
+    d = mocap_dir()
+    if d is None:
+        return {}
+    out = {}
+    for f in sorted(d.glob("*.bvh")):
+        stem = f.stem[len("scaled_") :] if f.stem.startswith("scaled_") else f.stem
+        out[f"cmu_{stem}"] = f
+    return out
+
+
+def list_motions() -> list[str]:
+    """Names of every available motion: the procedural ones, then the motion capture ones."""
+    return list(PROCEDURAL) + list(mocap_motions())
+
+
+def bvh_points(path: str | os.PathLike, fps: float = 30.0) -> np.ndarray:
+    """Body points of a BVH file resampled to ``fps``, standing on the floor y = 0.
+
+    The floor is the lowest sole height over the clip (2nd percentile, so a single glitch does
+    not lift it), soles estimated as the ankles minus the ankle height of the subject's size.
+
+    Returns
+    -------
+    points_world : ndarray (T, N_POINTS, 3) float64, y up, metres, unscaled
+    """
+    from .skeleton import PROPORTIONS
+
+    pts = points_from_bvh(read_bvh(path), fps=fps)
+    if not np.isfinite(pts).all():
+        raise InputError(path, "BVH motion gives non-finite joint positions")
+    P = POINT_INDEX
+    # Size from the first frame: the subject starts standing.
+    stature0 = pts[0, P["head_top"], 1] - min(pts[0, P["left_foot"], 1], pts[0, P["right_foot"], 1])
+    ankle_h = PROPORTIONS["ankle_height"] * stature0
+    soles = np.minimum(
+        np.minimum(pts[:, P["left_foot"], 1], pts[:, P["right_foot"], 1]) - ankle_h,
+        np.minimum(pts[:, P["left_toe"], 1], pts[:, P["right_toe"], 1]),
+    )
+    pts[:, :, 1] -= np.percentile(soles, 2)
+    return pts
+
+
+def motion_points(
+    name: str | None, bvh: str | os.PathLike | None, frames: int, fps: float, rng: np.random.Generator, height: float
+) -> np.ndarray:
+    """Body points of a named motion or a BVH file, scaled to ``height``.
+
+    Returns
+    -------
+    points_world : ndarray (T, N_POINTS, 3) float64, world frame (y up, floor y = 0), metres;
+        T = ``frames``, or fewer for a motion capture clip that is shorter.
+    """
+    if bvh is None:
+        mocap = mocap_motions()
+        if name in PROCEDURAL:
+            return PROCEDURAL[name].points(frames, fps, rng, height)
+        if name not in mocap:
+            raise InputError("--motion", f"unknown motion '{name}', expected one of {', '.join(list_motions())}")
+        bvh = mocap[name]
+    pts = bvh_points(bvh, fps)[:frames]
+    P = POINT_INDEX
+    stature = pts[0, P["head_top"], 1]
+    return pts * (height / stature)
+
+
+__all__ = ["PROCEDURAL", "list_motions", "mocap_motions", "motion_points", "NEUTRAL"]

@@ -1,0 +1,239 @@
+"""Depth sensor models: what a Kinect v1 or a SwissRanger makes of a perfect depth image.
+
+Kinect v1 (structured light)
+    Axial noise sigma(z) = 1.43e-3 z^2 m (Khoshelham & Elberink 2012); depth is computed from a
+    disparity measured in 1/8 pixel at the sensor's native focal length (580 px) over a 7.5 cm
+    baseline, so the depth step grows as z^2 / (8 f b). The noise is added before quantisation
+    with its variance reduced by the quantisation's own (step^2 / 12), so the total spread of a
+    measurement matches sigma(z). The projector sits 7.5 cm to the camera's +x: surfaces it
+    cannot light (the band beside an object's edge) read 0. Pixels along depth edges drop out at
+    random, as do small speckle blobs; the range is 0.5-8 m.
+ToF (SwissRanger SR4000-like)
+    176 x 144, 43.6 deg horizontal field of view, Gaussian noise along the ray growing with the
+    square of the distance (sigma = 2 mm + 1.5e-3 r^2 m), flying pixels: at a depth edge a
+    pixel integrates light from both surfaces and reads a depth in between. No shadow.
+Both quantise to millimetres (uint16, 0 = no measurement).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import cv2
+import numpy as np
+
+from ..camera import Intrinsics, kinect_v1_intrinsics
+from ..errors import InputError
+
+SensorName = Literal["kinect", "tof"]
+
+#: Kinect v1: native focal length (px at 640x480), projector baseline (m), disparity subpixel steps.
+KINECT_FOCAL_NATIVE = 580.0
+KINECT_BASELINE = 0.075
+KINECT_SUBPIXEL = 8.0
+KINECT_SIGMA_COEF = 1.43e-3  # m per m^2
+KINECT_RANGE = (0.5, 8.0)
+
+TOF_HFOV_DEG = 43.6
+TOF_SIGMA = (2e-3, 1.5e-3)  # sigma = a + b r^2, metres
+TOF_RANGE = (0.3, 10.0)
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """A sensor: its name, image size and intrinsics.
+
+    Attributes
+    ----------
+    name : "kinect" or "tof"
+    width, height : int, pixels
+    intrinsics : Intrinsics
+    edge_dropout : float, probability that a pixel on a depth edge reads 0 (Kinect)
+    speckle_rate : float, per-pixel rate of speckle hole seeds (Kinect)
+    flying_rate : float, probability that an edge pixel mixes both depths (ToF)
+    """
+
+    name: str
+    width: int
+    height: int
+    intrinsics: Intrinsics
+    edge_dropout: float = 0.45
+    speckle_rate: float = 4e-4
+    flying_rate: float = 0.8
+
+    @property
+    def has_shadow(self) -> bool:
+        return self.name == "kinect"
+
+
+def make_sensor(name: str = "kinect", resolution: tuple[int, int] | None = None) -> SensorModel:
+    """A sensor model by name, at a resolution ``(width, height)``.
+
+    Kinect: 640x480 or 320x240 (any 4:3 size accepted). ToF: 176x144 by default, other sizes
+    keep its field of view.
+
+    Raises
+    ------
+    InputError
+        For an unknown sensor or an unusable resolution.
+    """
+    if name == "kinect":
+        w, h = resolution or (640, 480)
+        if w < 16 or h < 12 or w * 3 != h * 4:
+            raise InputError("--resolution", f"{w}x{h} for kinect, expected a 4:3 size such as 640x480 or 320x240")
+        return SensorModel("kinect", w, h, kinect_v1_intrinsics(w, h))
+    if name == "tof":
+        w, h = resolution or (176, 144)
+        if w < 16 or h < 12:
+            raise InputError("--resolution", f"{w}x{h} for tof, expected at least 16x12 such as 176x144")
+        f = (w / 2) / np.tan(np.deg2rad(TOF_HFOV_DEG / 2))
+        return SensorModel("tof", w, h, Intrinsics(f, f, (w - 1) / 2, (h - 1) / 2))
+    raise InputError("--sensor", f"unknown sensor '{name}', expected kinect or tof")
+
+
+def kinect_sigma(z_m: np.ndarray) -> np.ndarray:
+    """Kinect v1 axial noise, sigma in metres at depth ``z_m`` metres."""
+    return KINECT_SIGMA_COEF * np.asarray(z_m, dtype=np.float64) ** 2
+
+
+def kinect_step(z_m: np.ndarray) -> np.ndarray:
+    """Kinect v1 depth quantisation step (metres) at depth ``z_m``: one 1/8 pixel of disparity."""
+    z = np.asarray(z_m, dtype=np.float64)
+    return z * z / (KINECT_SUBPIXEL * KINECT_FOCAL_NATIVE * KINECT_BASELINE)
+
+
+def kinect_quantise(z_m: np.ndarray) -> np.ndarray:
+    """Depth rounded to the Kinect's disparity grid (1/8 pixel at 580 px, 7.5 cm baseline)."""
+    fb = KINECT_FOCAL_NATIVE * KINECT_BASELINE
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.round(fb / z_m * KINECT_SUBPIXEL) / KINECT_SUBPIXEL
+        return np.where(d > 0, fb / d, 0.0)
+
+
+def tof_sigma(r_m: np.ndarray) -> np.ndarray:
+    """ToF noise along the ray, sigma in metres at range ``r_m``."""
+    return TOF_SIGMA[0] + TOF_SIGMA[1] * np.asarray(r_m, dtype=np.float64) ** 2
+
+
+def depth_edges(z: np.ndarray, abs_m: float = 0.05, rel: float = 0.02) -> np.ndarray:
+    """Pixels next to a depth jump larger than ``abs_m + rel * z`` (4-neighbourhood).
+
+    Parameters
+    ----------
+    z : ndarray (H, W) float64, metres, inf or 0 for no surface
+    """
+    zz = np.where(np.isfinite(z), z, 1e3)
+    jump = np.zeros(z.shape, dtype=bool)
+    for axis in (0, 1):
+        d = np.abs(np.diff(zz, axis=axis))
+        lim = abs_m + rel * np.minimum(np.delete(zz, -1, axis=axis), np.delete(zz, 0, axis=axis))
+        big = d > lim
+        if axis == 0:
+            jump[:-1] |= big
+            jump[1:] |= big
+        else:
+            jump[:, :-1] |= big
+            jump[:, 1:] |= big
+    return jump
+
+
+def _to_mm(z_m: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    mm = np.where(valid, np.round(z_m * 1000.0), 0.0)
+    return np.clip(mm, 0, 65535).astype(np.uint16)
+
+
+def kinect_measure(
+    z_true: np.ndarray, shadow: np.ndarray, sensor: SensorModel, rng: np.random.Generator
+) -> np.ndarray:
+    """Kinect v1 measurement of a perfect depth image.
+
+    Parameters
+    ----------
+    z_true : ndarray (H, W) float64, metres (inf where nothing)
+    shadow : ndarray (H, W) bool, pixels the projector cannot light
+    sensor : SensorModel
+    rng : numpy Generator
+
+    Returns
+    -------
+    depth_mm : ndarray (H, W) uint16, 0 = no measurement
+    """
+    valid = np.isfinite(z_true) & (z_true >= KINECT_RANGE[0]) & (z_true <= KINECT_RANGE[1]) & ~shadow
+    z = np.where(valid, z_true, 1.0)
+    pre = np.sqrt(np.maximum(kinect_sigma(z) ** 2 - kinect_step(z) ** 2 / 12.0, 0.0))
+    z_noisy = kinect_quantise(z + rng.normal(size=z.shape) * pre)
+    edges = depth_edges(z_true)
+    near_edge = cv2.dilate(edges.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    drop = (edges & (rng.random(z.shape) < sensor.edge_dropout)) | (
+        near_edge & (rng.random(z.shape) < 0.4 * sensor.edge_dropout)
+    )
+    seeds = (rng.random(z.shape) < sensor.speckle_rate).astype(np.uint8)
+    speckle = cv2.dilate(seeds, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))).astype(bool)
+    valid &= ~drop & ~speckle & (z_noisy > 0)
+    return _to_mm(z_noisy, valid)
+
+
+def tof_measure(z_true: np.ndarray, sensor: SensorModel, rng: np.random.Generator) -> np.ndarray:
+    """Time-of-flight measurement of a perfect depth image (flying pixels at edges, noise).
+
+    Parameters
+    ----------
+    z_true : ndarray (H, W) float64, metres (inf where nothing)
+
+    Returns
+    -------
+    depth_mm : ndarray (H, W) uint16, 0 = no measurement
+    """
+    k = sensor.intrinsics
+    h, w = z_true.shape
+    v, u = np.mgrid[0:h, 0:w]
+    ray_z = 1.0 / np.sqrt(((u - k.cx) / k.fx) ** 2 + ((v - k.cy) / k.fy) ** 2 + 1.0)  # z per unit of range
+    finite = np.isfinite(z_true)
+    z = np.where(finite, z_true, TOF_RANGE[1] * 2)
+    z_near = cv2.erode(z, np.ones((3, 3), np.uint8))
+    z_far = cv2.dilate(z, np.ones((3, 3), np.uint8))
+    flying = depth_edges(z_true, abs_m=0.1, rel=0.0) & (rng.random(z.shape) < sensor.flying_rate)
+    mix = rng.random(z.shape)
+    z = np.where(flying, mix * z_near + (1 - mix) * z_far, z)
+    r = z / ray_z
+    r_noisy = r + rng.normal(size=z.shape) * tof_sigma(r)
+    z_noisy = r_noisy * ray_z
+    valid = finite & (r >= TOF_RANGE[0]) & (r <= TOF_RANGE[1]) & (z_noisy > 0)
+    return _to_mm(z_noisy, valid)
+
+
+def imperfect_mask(
+    mask_true: np.ndarray,
+    depth_mm: np.ndarray,
+    floor_near_feet: np.ndarray,
+    rng: np.random.Generator,
+    jitter_px: float = 1.2,
+) -> np.ndarray:
+    """A realistically imperfect foreground mask, as a background-subtraction step gives.
+
+    The boundary moves in and out by 1-2 px (a smooth random field added to the signed distance
+    to the true boundary), some floor pixels at the feet join the mask, and pixels with no
+    depth measurement leave it.
+
+    Parameters
+    ----------
+    mask_true : ndarray (H, W) bool
+    depth_mm : ndarray (H, W) uint16, the measured depth (0 = missing)
+    floor_near_feet : ndarray (H, W) bool, floor pixels within a few centimetres of a foot
+    rng : numpy Generator
+    jitter_px : float, standard deviation of the boundary displacement in pixels
+
+    Returns
+    -------
+    mask : ndarray (H, W) bool
+    """
+    m = mask_true.astype(np.uint8)
+    inside = cv2.distanceTransform(m, cv2.DIST_L2, 3)
+    outside = cv2.distanceTransform(1 - m, cv2.DIST_L2, 3)
+    signed = np.where(mask_true, inside, -outside + 1.0)  # > 0.5 inside, < 0.5 outside
+    field = cv2.GaussianBlur(rng.normal(size=m.shape).astype(np.float32), (0, 0), 2.5)
+    field *= jitter_px / max(float(field.std()), 1e-6)
+    mask = signed + field > 0.5
+    mask |= floor_near_feet & (rng.random(m.shape) < 0.6)
+    return mask & (depth_mm > 0)
