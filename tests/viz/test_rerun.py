@@ -24,7 +24,7 @@ def test_rerun_save_writes_rrd(tmp_path, seq_and_track):
     assert main(["view", str(seq), "--track", str(track), "--rerun", "--save", str(out), "--frames", "1:4"]) == 0
     data = out.read_bytes()
     assert data[:4] == b"RRF2"  # rerun's recording file magic
-    for entity in (b"world/points", b"world/ground_truth/joints", b"world/estimate/segments", b"world/camera/depth"):
+    for entity in (b"world/points", b"world/ground_truth/joints", b"world/estimate/bones", b"world/camera/depth"):
         assert entity in data, entity
     assert [p.name for p in out.parent.iterdir()] == ["view.rrd"]
 
@@ -37,3 +37,43 @@ def test_rerun_missing_extra_one_line(tmp_path, seq_and_track, monkeypatch, caps
         "rangetrack: error: view --rerun needs the 'rerun' extra: pip install 'rangetrack[rerun]'"
     ]
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_capsule_poses_turn_z_onto_the_segment():
+    from scipy.spatial.transform import Rotation
+
+    from rangetrack.viz.rerun_view import capsule_poses
+
+    rng = np.random.default_rng(4)
+    a = rng.normal(size=(6, 3))
+    d = rng.normal(size=(6, 3))
+    d[4] = (0.0, 0.0, -0.3)  # antiparallel to +z
+    d[5] = (0.0, 0.0, 0.7)  # along +z
+    lengths, q = capsule_poses(a, a + d)
+    np.testing.assert_allclose(lengths, np.linalg.norm(d, axis=1))
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
+    turned = Rotation.from_quat(q).apply(np.tile([0.0, 0.0, 1.0], (6, 1)))  # scipy: (x, y, z, w)
+    np.testing.assert_allclose(turned * lengths[:, None], d, atol=1e-12)
+
+
+class _TwoCapsules:
+    """A body model of two capsules (the shape of rangetrack.body.BodyModel's interface)."""
+
+    n_joints = 15
+    cap_r = np.array([0.05, 0.1])
+    cap_names = ("upper", "lower")
+
+    def endpoints(self, joints):
+        return joints[[0, 2]], joints[[1, 3]]
+
+
+def test_rerun_logs_capsules_of_a_body_model(tmp_path, stick):
+    pytest.importorskip("rerun")
+    from rangetrack.viz.rerun_view import log_to_rerun
+
+    n = len(stick)
+    track = Track.from_frames(stick.joints, np.ones(n), np.zeros(n), np.ones(n))
+    out = tmp_path / "caps.rrd"
+    log_to_rerun(stick, track, slice(0, 2), save=out, body_model=_TwoCapsules())
+    data = out.read_bytes()
+    assert b"world/estimate/capsules" in data and b"lower" in data

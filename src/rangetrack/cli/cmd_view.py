@@ -84,8 +84,16 @@ def run(args) -> int:
     if args.rerun:
         from ..viz.rerun_view import RerunMissing, log_to_rerun
 
+        body = None
+        if track is not None:
+            from ..body import default_body_model
+
+            try:
+                body = default_body_model()
+            except (InputError, OSError) as exc:
+                print(f"rangetrack: no capsule model ({exc}), showing the bones only", file=sys.stderr)
         try:
-            log_to_rerun(sequence, track, frames, save=args.save)
+            log_to_rerun(sequence, track, frames, save=args.save, body_model=body)
         except RerunMissing as exc:
             print(f"rangetrack: error: {exc}", file=sys.stderr)
             return EXIT_USAGE

@@ -43,24 +43,58 @@ def import_rerun():
     return rerun
 
 
-def _bone_strips(joints: np.ndarray):
-    """The bones whose two joints are known, as (2, 3) strips, and their indices in BONES."""
+def _bone_strips(joints: np.ndarray) -> list[np.ndarray]:
+    """The bones whose two joints are known, as (2, 3) line strips."""
     ok = np.all(np.isfinite(joints), axis=1)
-    keep = [i for i, (a, b) in enumerate(BONES) if ok[a] and ok[b]]
-    return [joints[[BONES[i][0], BONES[i][1]]] for i in keep], keep
+    return [joints[[a, b]] for a, b in BONES if ok[a] and ok[b]]
 
 
-def _log_skeleton(rr, entity: str, joints: np.ndarray, colour, radii: np.ndarray | None) -> None:
+def capsule_poses(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lengths and orientations of capsules from their end points, as rerun's Capsules3D takes them.
+
+    A rerun capsule runs from its translation along its local +z axis; the rotation taking +z
+    onto the direction a -> b is the quaternion ``(z x d, 1 + z . d)`` normalised (half-angle
+    form); for d = -z any half-turn about an axis normal to z does.
+
+    Parameters
+    ----------
+    a, b : ndarray (C, 3) float, end points, metres
+
+    Returns
+    -------
+    lengths : ndarray (C,) float64, metres
+    quaternions : ndarray (C, 4) float64, (x, y, z, w), unit
+    """
+    d = np.asarray(b, np.float64) - np.asarray(a, np.float64)
+    lengths = np.linalg.norm(d, axis=1)
+    unit = np.divide(d, lengths[:, None], out=np.tile([0.0, 0.0, 1.0], (len(d), 1)), where=lengths[:, None] > 1e-9)
+    q = np.stack([-unit[:, 1], unit[:, 0], np.zeros(len(d)), 1.0 + unit[:, 2]], axis=1)
+    norm = np.linalg.norm(q, axis=1)
+    flipped = norm < 1e-9
+    q[flipped] = (1.0, 0.0, 0.0, 0.0)
+    norm[flipped] = 1.0
+    return lengths, q / norm[:, None]
+
+
+def _log_skeleton(rr, entity: str, joints: np.ndarray, colour) -> None:
     ok = np.all(np.isfinite(joints), axis=1)
     rr.log(
         f"{entity}/joints",
         rr.Points3D(joints[ok], radii=JOINT_RADIUS_M, colors=colour,
                     labels=[n for n, k in zip(JOINT_NAMES, ok) if k], show_labels=False),
     )
-    strips, keep = _bone_strips(joints)
+    rr.log(f"{entity}/bones", rr.LineStrips3D(_bone_strips(joints), radii=BONE_RADIUS_M, colors=colour))
+
+
+def _log_capsules(rr, entity: str, joints: np.ndarray, scale: float, body_model, colour) -> None:
+    a, b = body_model.endpoints(joints)
+    ok = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
+    lengths, quats = capsule_poses(a[ok], b[ok])
     rr.log(
-        f"{entity}/segments",
-        rr.LineStrips3D(strips, radii=BONE_RADIUS_M if radii is None else radii[keep], colors=colour),
+        f"{entity}/capsules",
+        rr.Capsules3D(lengths=lengths, radii=np.asarray(body_model.cap_r)[ok] * scale, translations=a[ok],
+                      quaternions=quats, colors=(*colour, 90),
+                      labels=[n for n, k in zip(body_model.cap_names, ok) if k], show_labels=False),
     )
 
 
@@ -70,14 +104,14 @@ def log_to_rerun(
     frames: slice = slice(None),
     *,
     save: str | os.PathLike | None = None,
-    segment_radii_m: np.ndarray | None = None,
+    body_model=None,
 ) -> None:
     """Log a sequence (and its track) to rerun, frame by frame.
 
     Each frame logs the depth image under a pinhole camera at the origin, the mask, the
     foreground's back-projected points (coloured as in the depth pictures), the ground-truth
-    joints and bones (green), the estimated joints and the model's segments between them
-    (orange), and the per-frame mean joint error.
+    joints and bones (green), the estimated joints and bones and, with a body model, its
+    capsules at the track's scale (orange, translucent), and the per-frame mean joint error.
 
     Parameters
     ----------
@@ -86,9 +120,10 @@ def log_to_rerun(
     frames : slice, step 1
     save : path or None
         Write the recording to this ``.rrd`` file (no viewer needed); otherwise spawn a viewer.
-    segment_radii_m : ndarray (14,) float or None
-        Radius of the capsule on each bone of :data:`rangetrack.joints.BONES` at scale 1,
-        metres; multiplied by the track's per-frame scale. Without it segments are thin lines.
+    body_model : rangetrack.body.BodyModel or None
+        The tracker's capsule model (``endpoints(joints)`` -> capsule ends (C, 3) each, ``cap_r``
+        (C,) radii at scale 1, ``cap_names``), posed by the track's joints (its
+        ``model_joints`` when the model has more than 15) and scaled by its per-frame scale.
 
     Raises
     ------
@@ -100,24 +135,22 @@ def log_to_rerun(
     if track is not None and len(track) != n:
         raise ValueError(f"track has {len(track)} frames, the sequence {n}")
     indices = range(*frames.indices(n))
-    if segment_radii_m is not None:
-        segment_radii_m = np.asarray(segment_radii_m, dtype=np.float64).reshape(len(BONES))
 
     rr.init("rangetrack", spawn=False)
     if save is None:
         rr.spawn()
-        _log_frames(rr, sequence, track, indices, segment_radii_m)
+        _log_frames(rr, sequence, track, indices, body_model)
         return
     with atomic_path(save) as tmp:
         rr.save(os.fspath(tmp))
         try:
-            _log_frames(rr, sequence, track, indices, segment_radii_m)
+            _log_frames(rr, sequence, track, indices, body_model)
         finally:
             # Flushes and closes the file before it is renamed into place.
             rr.disconnect()
 
 
-def _log_frames(rr, sequence: Sequence, track: Track | None, indices: range, segment_radii_m) -> None:
+def _log_frames(rr, sequence: Sequence, track: Track | None, indices: range, body_model) -> None:
     k = sequence.intrinsics
     rr.log("world", rr.ViewCoordinates.RDF, static=True)
     rr.log(
@@ -137,11 +170,13 @@ def _log_frames(rr, sequence: Sequence, track: Track | None, indices: range, seg
         near, far = depth_range_mm(frame.depth_mm, frame.mask)
         rr.log("world/points", rr.Points3D(points, colors=depth_colours(d, near, far), radii=POINT_RADIUS_M))
         if frame.joints_gt is not None:
-            _log_skeleton(rr, "world/ground_truth", np.asarray(frame.joints_gt, float), GT_COLOUR, None)
+            _log_skeleton(rr, "world/ground_truth", np.asarray(frame.joints_gt, float), GT_COLOUR)
         if track is not None:
             est = track.joints[frame.index]
-            radii = None if segment_radii_m is None else segment_radii_m * float(track.scale[frame.index])
-            _log_skeleton(rr, "world/estimate", est, EST_COLOUR, radii)
+            _log_skeleton(rr, "world/estimate", est, EST_COLOUR)
+            state = est if track.model_joints is None else track.model_joints[frame.index]
+            if body_model is not None and len(state) == body_model.n_joints:
+                _log_capsules(rr, "world/estimate", state, float(track.scale[frame.index]), body_model, EST_COLOUR)
             if frame.joints_gt is not None:
                 err = mean_joint_error_m(est, frame.joints_gt)
                 if np.isfinite(err):
