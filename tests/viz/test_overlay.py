@@ -93,3 +93,15 @@ def test_skeleton_skips_nan_and_behind_camera():
     full = draw_skeleton(np.zeros((120, 160, 3), np.uint8), joints, k, (0, 200, 0))
     np.testing.assert_array_equal(a, b)
     assert (full != b).any()
+
+
+def test_range_ignores_far_pixels_leaking_into_the_mask():
+    from rangetrack.viz.colors import depth_range_mm
+
+    rng = np.random.default_rng(2)
+    depth = rng.integers(2000, 2400, size=(40, 40)).astype(np.uint16)
+    depth[:4] = 5500  # 10% of the masked pixels are the wall behind the person
+    near, far = depth_range_mm(depth, np.ones((40, 40), bool))
+    assert 2000 <= near < 2050 and 2350 < far <= 2400
+    # Without a mask the range is the scene's, wall included.
+    assert depth_range_mm(depth)[1] == 5500

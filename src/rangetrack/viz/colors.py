@@ -29,6 +29,11 @@ DEPTH_CMAP = "PuBu"
 RANGE_PERCENTILES = (2.0, 98.0)
 #: Smallest colour range, so that a flat target does not blow its noise up to the whole map.
 MIN_SPAN_MM = 300.0
+#: With a mask, only its pixels within this distance of their median depth set the range:
+#: an imperfect mask that takes in a few wall or floor pixels metres behind the person must not
+#: spread the person's relief over a sliver of the map. A body lying along the line of sight
+#: still fits (it spans under 2 m).
+FOREGROUND_WINDOW_MM = 1200.0
 #: Grey levels of the background (pixels outside the mask), near to far: darker than the
 #: foreground's colours so the person stands out, still showing the scene's shape.
 BACKGROUND_GREY = (90.0, 30.0)
@@ -61,7 +66,8 @@ def depth_range_mm(depth_mm: np.ndarray, mask: np.ndarray | None = None) -> tupl
     ----------
     depth_mm : ndarray (H, W) uint16, millimetres, 0 = no measurement
     mask : ndarray (H, W) bool or None
-        When given and holding valid pixels, the range is that of the foreground only.
+        When given and holding valid pixels, the range is that of the foreground only, of its
+        pixels within :data:`FOREGROUND_WINDOW_MM` of their median depth.
 
     Returns
     -------
@@ -69,11 +75,13 @@ def depth_range_mm(depth_mm: np.ndarray, mask: np.ndarray | None = None) -> tupl
         With ``far_mm - near_mm >= MIN_SPAN_MM``; (500, 4500) when there is no valid pixel.
     """
     valid = depth_mm > 0
-    if mask is not None and np.any(valid & mask):
-        valid &= mask
     if not np.any(valid):
         return 500.0, 4500.0
-    near, far = np.percentile(depth_mm[valid], RANGE_PERCENTILES)
+    depths = depth_mm[valid]
+    if mask is not None and np.any(valid & mask):
+        depths = depth_mm[valid & mask]
+        depths = depths[np.abs(depths.astype(np.float64) - np.median(depths)) <= FOREGROUND_WINDOW_MM]
+    near, far = np.percentile(depths, RANGE_PERCENTILES)
     if far - near < MIN_SPAN_MM:
         mid = 0.5 * (near + far)
         near, far = mid - MIN_SPAN_MM / 2, mid + MIN_SPAN_MM / 2
