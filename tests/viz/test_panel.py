@@ -53,3 +53,17 @@ def test_panel_without_mask_or_joints(stick):
     bare = Frame(index=0, depth_mm=f.depth_mm, mask=None, joints_gt=None, timestamp_s=0.0)
     panel = render_panel(bare, stick.intrinsics, min_height=240)
     assert panel.shape[0] == 240
+
+
+def test_panel_of_a_frame_without_person_or_measurement(stick):
+    """A lost frame (empty mask) and a frame with no measurement at all still render."""
+    from rangetrack.io import Frame
+
+    f = stick.frame(0)
+    empty = Frame(index=0, depth_mm=f.depth_mm, mask=np.zeros_like(f.mask), joints_gt=f.joints_gt, timestamp_s=0.0)
+    blank = Frame(index=1, depth_mm=np.zeros_like(f.depth_mm), mask=np.zeros_like(f.mask), joints_gt=None, timestamp_s=0.0)
+    for frame in (empty, blank):
+        panel = render_panel(frame, stick.intrinsics, np.full((15, 3), np.nan), lost=True)
+        assert panel.shape[0] == stick.height * 4
+    # No measurement: the depth image is black except for the text box.
+    assert not render_panel(blank, stick.intrinsics)[200:, : stick.width * 4].any()
