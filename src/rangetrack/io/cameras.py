@@ -63,7 +63,8 @@ def _mm_from_units(raw: np.ndarray, metres_per_unit: float) -> np.ndarray:
 
 
 class RealSenseBagSequence(Sequence):
-    """An Intel RealSense ``.bag`` recording (depth stream), read frame by frame.
+    """An Intel RealSense recording (depth stream), read frame by frame: ``.bag`` (ROS 1 bag,
+    the SDK's format up to 2.5x) or ``.db3`` (ROS 2 bag, what SDK 2.59's recorder writes).
 
     The length is counted by one pass over the file the first time it is asked for.
     """
@@ -72,8 +73,8 @@ class RealSenseBagSequence(Sequence):
     has_joints = False
 
     def __init__(self, path: str | os.PathLike):
-        self.rs = require_extra("realsense", "reading .bag files")
         self.path = os.fspath(path)
+        self.rs = require_extra("realsense", f"reading {Path(self.path).suffix.lower()} files")
         self.name = Path(self.path).stem
         self._len = None
         pipeline, profile = self._start()
@@ -353,7 +354,7 @@ def open_camera(kind: str) -> LiveCamera:
 
 
 def accepts_bag(path: str) -> bool:
-    return path.lower().endswith(".bag") and os.path.isfile(path)
+    return path.lower().endswith((".bag", ".db3")) and os.path.isfile(path)
 
 
 def accepts_mkv(path: str) -> bool:

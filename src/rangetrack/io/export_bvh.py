@@ -85,18 +85,19 @@ _ROOT_CHANNELS = "Xposition Yposition Zposition Zrotation Xrotation Yrotation"
 _CHANNELS = "Zrotation Xrotation Yrotation"
 
 
-def _fill_gaps(joints: np.ndarray, source) -> np.ndarray:
-    """Hold each joint's last finite position over NaN frames (the first known before it)."""
-    out = joints.copy()
-    for k in range(out.shape[1]):
-        ok = np.all(np.isfinite(out[:, k]), axis=1)
-        if not ok.any():
-            raise InputError(source, f"joint {JOINT_NAMES[k]} has no finite position in any frame")
-        idx = np.where(ok, np.arange(len(out)), -1)
-        idx = np.maximum.accumulate(idx)
-        idx[idx < 0] = np.flatnonzero(ok)[0]
-        out[:, k] = out[idx, k]
-    return out
+def _hold(values: np.ndarray, what: str, source) -> np.ndarray:
+    """Replace frames with NaN by the last finite frame before them (the first one after, at the start).
+
+    ``values`` is (T, ...) float; raise :class:`InputError` naming ``what`` if no frame is finite.
+    """
+    ok = np.all(np.isfinite(values.reshape(len(values), -1)), axis=1)
+    if ok.all():
+        return values
+    if not ok.any():
+        raise InputError(source, f"{what} has no finite position in any frame")
+    idx = np.maximum.accumulate(np.where(ok, np.arange(len(values)), -1))
+    idx[idx < 0] = np.flatnonzero(ok)[0]
+    return values[idx]
 
 
 def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -143,7 +144,8 @@ def skeleton_from_joints(joints_cam: np.ndarray, source="track") -> dict:
 
     Parameters
     ----------
-    joints_cam : ndarray (T, 15, 3) float64, canonical joints, camera frame, metres (NaN held)
+    joints_cam : ndarray (T, 15, 3) float64, canonical joints, camera frame, metres; where a
+        joint is NaN the rotations that need it keep their last known value
 
     Returns
     -------
@@ -152,7 +154,10 @@ def skeleton_from_joints(joints_cam: np.ndarray, source="track") -> dict:
     {name: (3,)}, ``positions`` {canonical name: (T, 3)} the BVH frame joints the skeleton
     is fitted to.
     """
-    j = _fill_gaps(np.asarray(joints_cam, dtype=np.float64), source) @ BVH_FROM_CAM.T
+    j = np.asarray(joints_cam, dtype=np.float64) @ BVH_FROM_CAM.T
+    for k, name in enumerate(JOINT_NAMES):
+        if not np.isfinite(j[:, k]).all(axis=1).any():
+            raise InputError(source, f"joint {name} has no finite position in any frame")
     pos = {n: j[:, i] for n, i in JOINT_INDEX.items()}
     pos[_P] = 0.5 * (pos["left_hip"] + pos["right_hip"])
     t = len(j)
@@ -161,26 +166,30 @@ def skeleton_from_joints(joints_cam: np.ndarray, source="track") -> dict:
         if a is None:
             offsets[name] = np.zeros(3)
         else:
-            length = float(np.median(np.linalg.norm(pos[b] - pos[a], axis=1)))
-            offsets[name] = rest * length
+            offsets[name] = rest * float(np.nanmedian(np.linalg.norm(pos[b] - pos[a], axis=1)))
         g_parent = np.tile(np.eye(3), (t, 1, 1)) if parent is None else glob[parent]
         if rot is None:
-            g = g_parent
-        elif rot[0] == "frame":
-            _, xa, xb, ya, yb, exact = rot
-            g = _frame(pos[xb] - pos[xa], pos[yb] - pos[ya], exact)
+            r = np.tile(np.eye(3), (t, 1, 1))
         else:
-            _, ba, bb, bone_rest = rot
-            d, n = _unit(pos[bb] - pos[ba])
-            d_local = np.einsum("tji,tj->ti", g_parent, d)  # G_parent^T d
-            r = _swing(np.tile(bone_rest, (t, 1)), d_local)
-            r[n < 1e-9] = np.eye(3)  # zero-length bone: no direction to follow
-            g = g_parent @ r
-        glob[name] = g
-        local[name] = np.einsum("tji,tjk->tik", g_parent, g)
+            if rot[0] == "frame":
+                _, xa, xb, ya, yb, exact = rot
+                g = _frame(pos[xb] - pos[xa], pos[yb] - pos[ya], exact)
+                r = np.einsum("tji,tjk->tik", g_parent, g)
+            else:
+                _, ba, bb, bone_rest = rot
+                d, n = _unit(pos[bb] - pos[ba])
+                d_local = np.einsum("tji,tj->ti", g_parent, d)  # G_parent^T d
+                r = _swing(np.tile(bone_rest, (t, 1)), d_local)
+                r[n < 1e-9] = np.eye(3)  # zero-length bone: no direction to follow
+            # a frame with an unknown joint keeps the last known local rotation: the limb
+            # moves on with its parent instead of freezing in space
+            r = _hold(r, f"the bones of {name}", source)
+        local[name] = r
+        glob[name] = g_parent @ r
         if end is not None:
             end_sites[name] = end
-    return {"offsets": offsets, "local": local, "root": pos[_P], "end_sites": end_sites,
+    root = _hold(pos[_P], "the pelvis (hips)", source)
+    return {"offsets": offsets, "local": local, "root": root, "end_sites": end_sites,
             "positions": {n: pos[n] for n in JOINT_NAMES}}
 
 

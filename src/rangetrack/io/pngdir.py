@@ -76,8 +76,8 @@ def read_intrinsics_json(path: str | os.PathLike) -> tuple[Intrinsics, float]:
     return Intrinsics(*values), float(fps)
 
 
-def _read_png(path: Path, expect_depth: bool) -> np.ndarray:
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+def _read_png(path: str | Path, expect_depth: bool) -> np.ndarray:
+    img = cv2.imread(os.fspath(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise InputError(path, "cannot be read as a PNG image")
     if img.ndim != 2:
@@ -109,6 +109,10 @@ class PngFolderSequence(Sequence):
         if not self.depth_files:
             raise InputError(self.folder, "holds no .png depth frames")
         self.mask_files = self._find_masks()
+        # the frame index as plain strings, built once: Path objects would cache their text
+        # lazily while iterating, so memory would creep up with the frames read
+        self._depth_names = [os.fspath(p) for p in self.depth_files]
+        self._mask_names = None if self.mask_files is None else [os.fspath(p) for p in self.mask_files]
         first = _read_png(self.depth_files[0], expect_depth=True)
         self._shape = first.shape
         self.joints = self._load_joints()
@@ -154,15 +158,15 @@ class PngFolderSequence(Sequence):
         return len(self.depth_files)
 
     def __iter__(self) -> Iterator[Frame]:
-        for t, path in enumerate(self.depth_files):
+        for t, path in enumerate(self._depth_names):
             depth = _read_png(path, expect_depth=True)
             if depth.shape != self._shape:
                 raise InputError(path, f"has shape {depth.shape}, expected {self._shape} like the first frame")
             mask = None
-            if self.mask_files is not None:
-                m = _read_png(self.mask_files[t], expect_depth=False)
+            if self._mask_names is not None:
+                m = _read_png(self._mask_names[t], expect_depth=False)
                 if m.shape != self._shape:
-                    raise InputError(self.mask_files[t], f"has shape {m.shape}, expected {self._shape} like the depth")
+                    raise InputError(self._mask_names[t], f"has shape {m.shape}, expected {self._shape} like the depth")
                 mask = m != 0
             joints = None
             if self.joints is not None:

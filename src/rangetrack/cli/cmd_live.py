@@ -1,0 +1,112 @@
+"""``rangetrack live --camera realsense|k4a|kinect1 [-o TRACK]``: track from a live depth camera.
+
+Frames are segmented automatically (a live camera gives no mask), tracked one by one, the
+frame rate is printed on stderr, and Ctrl-C stops the capture, writing what was tracked.
+``.csv`` and ``.jsonl`` tracks are written frame by frame as they come (memory stays bounded
+however long the capture); ``.npz`` and ``.bvh`` need the whole track and are written at the end.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import Track, write_track
+from ..io.cameras import CAMERAS, open_camera
+from ..io.export_csv import open_csv_writer
+from ..io.export_jsonl import open_jsonl_writer
+
+STREAMED = {".csv": open_csv_writer, ".jsonl": open_jsonl_writer}
+
+
+def register(sub) -> None:
+    p = sub.add_parser("live", help="track from a live depth camera (needs the camera's extra)")
+    p.add_argument("--camera", required=True, choices=sorted(CAMERAS), help="which camera library to use")
+    p.add_argument("-o", "--output", help="write the track here (.npz, .csv, .jsonl, .bvh)")
+    p.add_argument("--variant", default="full", help="tracker preset (default: full)")
+    p.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    p.set_defaults(func=run)
+
+
+class _Accumulator:
+    """Keeps the per-frame results for writers that need the whole track."""
+
+    def __init__(self):
+        self.joints, self.scale, self.proposal, self.objective = [], [], [], []
+
+    def write(self, frame, time_s, joints, scale, proposal, objective):
+        self.joints.append(np.asarray(joints, dtype=np.float64))
+        self.scale.append(scale)
+        self.proposal.append(proposal)
+        self.objective.append(objective)
+
+    def track(self) -> Track:
+        return Track.from_frames(self.joints, self.scale, self.proposal, self.objective)
+
+
+def _default_segmenter(intrinsics, shape):
+    try:
+        from ..segmentation import Segmenter  # noqa: PLC0415 - built by another part of the project
+    except ImportError:
+        raise InputError("--camera", "live tracking needs automatic segmentation, which is unavailable") from None
+    return Segmenter(intrinsics, shape)
+
+
+def _default_tracker(variant, intrinsics):
+    from ..tracker import Tracker, TrackerConfig  # noqa: PLC0415 - loads numba kernels
+
+    return Tracker(TrackerConfig.preset(variant), intrinsics)
+
+
+def run_live(camera, output: str | None = None, variant: str = "full", max_frames: int | None = None,
+             make_tracker=_default_tracker, make_segmenter=_default_segmenter, log=sys.stderr) -> int:
+    """Track frames from ``camera`` (a :class:`~rangetrack.io.cameras.LiveCamera`) until it stops,
+    ``max_frames`` are done or Ctrl-C; write the track to ``output`` if given.
+
+    Returns
+    -------
+    int, the number of frames tracked
+    """
+    ext = os.path.splitext(output)[1].lower() if output else None
+    if output and ext not in STREAMED and ext not in (".npz", ".bvh"):
+        raise InputError(output, f"unknown track format '{ext}', expected .npz, .csv, .jsonl or .bvh")
+    tracker = make_tracker(variant, camera.intrinsics)
+    seg = make_segmenter(camera.intrinsics, (camera.height, camera.width))
+    acc = _Accumulator()
+    with contextlib.ExitStack() as stack:
+        sink = stack.enter_context(STREAMED[ext](output)) if ext in STREAMED else acc
+        n, last, t_start, t_report = 0, None, time.perf_counter(), time.perf_counter()
+        try:
+            for depth_mm, time_s in camera.frames():
+                mask = seg(depth_mm, near_joints=last)
+                pose = tracker.step(depth_mm, mask)
+                if not pose.lost:
+                    last = pose.joints
+                sink.write(n, time_s, pose.joints, pose.scale, pose.proposal, pose.objective)
+                n += 1
+                now = time.perf_counter()
+                if now - t_report >= 1.0:
+                    print(f"\rframe {n}: {n / (now - t_start):.1f} fps", end="", file=log, flush=True)
+                    t_report = now
+                if max_frames is not None and n >= max_frames:
+                    break
+        except KeyboardInterrupt:
+            pass  # stop capturing; what was tracked is still written below
+        elapsed = time.perf_counter() - t_start
+        print(f"\rtracked {n} frames in {elapsed:.1f} s ({n / max(elapsed, 1e-9):.1f} fps)", file=log)
+        if output and ext not in STREAMED and n:
+            write_track(acc.track(), output, camera)
+    if output and n:
+        print(f"wrote {output}", file=log)
+    return n
+
+
+def run(args) -> int:
+    with open_camera(args.camera) as camera:
+        run_live(camera, args.output, args.variant, args.frames)
+    return 0

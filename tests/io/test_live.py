@@ -1,0 +1,86 @@
+"""``rangetrack live``'s loop, driven by a stand-in camera (no hardware here)."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rangetrack.cli.cmd_live import run_live
+from rangetrack.io import load_track_npz
+from rangetrack.io.cameras import LiveCamera
+from tests.io._scene import scene_sequence
+
+
+class FakeCamera(LiveCamera):
+    """Plays a synthetic sequence like a camera; raises Ctrl-C after ``interrupt_after`` frames."""
+
+    def __init__(self, seq, interrupt_after=None):
+        self.seq, self.interrupt_after = seq, interrupt_after
+        self.intrinsics, self.width, self.height, self.fps = seq.intrinsics, seq.width, seq.height, seq.fps
+
+    def frames(self):
+        for f in self.seq:
+            if self.interrupt_after is not None and f.index == self.interrupt_after:
+                raise KeyboardInterrupt
+            yield f.depth_mm, f.timestamp_s
+
+    def close(self):
+        pass
+
+
+class EchoTracker:
+    """Returns the ground truth of the frame it is given, so the written track can be checked."""
+
+    def __init__(self, seq):
+        self.seq, self.t, self.masks = seq, 0, []
+
+    def step(self, depth_mm, mask):
+        self.masks.append(mask)
+        j = self.seq.joints[self.t]
+        self.t += 1
+        return SimpleNamespace(joints=j, scale=1.0, proposal=self.t % 2, objective=float(self.t), lost=False)
+
+
+def _run(seq, out, **kw):
+    tracker = EchoTracker(seq)
+    segment_calls = []
+
+    def segmenter(intrinsics, shape):
+        assert intrinsics == seq.intrinsics and shape == (seq.height, seq.width)
+
+        def seg(depth, near_joints=None):
+            segment_calls.append(near_joints)
+            return depth < 4000
+        return seg
+
+    log = []
+    n = run_live(FakeCamera(seq, kw.pop("interrupt_after", None)), out, make_tracker=lambda v, k: tracker,
+                 make_segmenter=segmenter, log=SimpleNamespace(write=log.append, flush=lambda: None), **kw)
+    return n, tracker, segment_calls, "".join(log)
+
+
+def test_ctrl_c_writes_what_was_tracked(tmp_path):
+    seq = scene_sequence(t=6)
+    n, tracker, calls, log = _run(seq, str(tmp_path / "live.npz"), interrupt_after=4)
+    assert n == 4 and "tracked 4 frames" in log
+    tr = load_track_npz(tmp_path / "live.npz")
+    np.testing.assert_allclose(tr.joints, seq.joints[:4])
+    # segmentation is told where the person was in the previous frame
+    assert calls[0] is None and np.array_equal(calls[1], seq.joints[0])
+    assert np.array_equal(tracker.masks[0], seq.depth_mm[0] < 4000)
+
+
+def test_streamed_jsonl_and_frame_limit(tmp_path):
+    seq = scene_sequence(t=6)
+    n, *_ = _run(seq, str(tmp_path / "live.jsonl"), max_frames=3)
+    lines = (tmp_path / "live.jsonl").read_text().splitlines()
+    assert n == 3 and len(lines) == 3
+    assert json.loads(lines[2])["time"] == pytest.approx(2 / 25.0)
+
+
+def test_unknown_output_format_refused_before_capture(tmp_path):
+    from rangetrack.errors import InputError
+
+    with pytest.raises(InputError, match=r"unknown track format '\.txt'"):
+        _run(scene_sequence(t=1), str(tmp_path / "x.txt"))
