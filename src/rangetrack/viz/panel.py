@@ -51,8 +51,8 @@ def render_panel(
     Left, the depth image in colour (:func:`~rangetrack.viz.colors.depth_to_rgb`), upscaled by
     an integer factor to at least ``min_height`` rows, with the mask outline (white), the
     ground-truth skeleton (green) and the estimated skeleton (orange); right, the side view
-    (:mod:`~rangetrack.viz.sideview`) of the same height. A text box names the frame and, with
-    both skeletons, the mean joint error in centimetres.
+    (:mod:`~rangetrack.viz.sideview`) of the same height. A text box names the frame, the
+    colour map's depth range and, with both skeletons, the mean joint error in centimetres.
 
     Parameters
     ----------
@@ -93,7 +93,10 @@ def render_panel(
     side = render_side_view(depth, mask, intrinsics, framing, skeletons, near_far, thickness)
 
     text_scale = max(0.4, out_h / 960)
-    lines = [(f"frame {frame.index}   {frame.timestamp_s:.2f} s", (235, 235, 235))]
+    lines = [
+        (f"frame {frame.index}   {frame.timestamp_s:.2f} s", (235, 235, 235)),
+        (f"depth {near_far[0] / 1000:.2f} m (light) - {near_far[1] / 1000:.2f} m (dark)", (170, 190, 225)),
+    ]
     if frame.joints_gt is not None:
         lines.append(("ground truth", GT_COLOUR))
     if est_joints is not None:

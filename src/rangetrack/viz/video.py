@@ -55,7 +55,8 @@ def _fit_framing(sequence: Sequence, indices: range, height: int) -> SideViewFra
     """One side-view framing for the whole range, from frames sampled over it.
 
     A sequence with random access is sampled over the whole range; a streamed one is framed on
-    its first frame, so that it is read once.
+    the range's first frame alone, since sampling it further would take an extra pass over the
+    recording.
     """
     if hasattr(sequence, "frame"):
         picks = np.unique(np.linspace(0, len(indices) - 1, min(FRAMING_SAMPLES, len(indices))).round().astype(int))
