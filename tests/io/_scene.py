@@ -7,6 +7,8 @@ articulated skeleton with constant link lengths (so a BVH can reproduce them exa
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -81,3 +83,12 @@ def scene_sequence(t: int = 4, h: int = 48, w: int = 64, seed: int = 0) -> Array
         mask[i] = hit
     depth[:, :2, :3] = 0  # a few missing pixels, as sensors have
     return ArraySequence(depth_mm=depth, intrinsics=k, mask=mask, joints=joints, fps=25.0, name="scene")
+
+
+@functools.lru_cache(maxsize=None)
+def rendered_sequence(motion: str = "wave", frames: int = 3, width: int = 320, height: int = 240,
+                      seed: int = 5) -> ArraySequence:
+    """A sequence rendered by ``rangetrack.synth`` (Kinect-like noise, holes, imperfect mask), cached."""
+    from rangetrack.synth import make_sequence
+
+    return make_sequence(motion, frames=frames, seed=seed, resolution=(width, height))

@@ -35,7 +35,8 @@ def _write(path, seq, data_from_cam, invalid_nan=False, joints_mm=False, markers
         joints_rec.append([(ID_OF[n], jd[JOINT_INDEX[n]]) for n in JOINT_NAMES] + [(99, np.ones(3))])
         markers_rec.append([("Subj:LSHO", jd[JOINT_INDEX["left_shoulder"]]), ("Subj:LFHD", jd[0] + 0.05 * unit),
                             ("Subj:RFHD", jd[0] - 0.05 * unit), ("Subj:XYZ", np.zeros(3))])
-    write_eval_bin(path, data, markers=markers_rec if markers else None, joints=joints_rec, magic=0x4556)
+    write_eval_bin(path, data, markers=markers_rec if markers else None, joints=joints_rec, magic=0x4556,
+                   frame_numbers=100 + 2 * np.arange(len(data)))  # a dropped frame between records
 
 
 @pytest.mark.parametrize("convention", sorted(CONVENTIONS))
@@ -52,6 +53,8 @@ def test_axes_depth_intrinsics_and_joints_recovered(tmp_path, convention):
     got = collect(back)
     assert np.abs(got.depth_mm.astype(int) - seq.depth_mm).max() <= 1
     np.testing.assert_allclose(got.joints, seq.joints, atol=1e-5)
+    np.testing.assert_allclose(got.timestamps_s, 2 * np.arange(3) / 30.0)
+    assert back.reader_info["fit_residual_px"] == back.fit_residual_px
 
 
 def test_markers_by_name_and_millimetre_joints(tmp_path):
@@ -104,3 +107,17 @@ def test_empty_point_image_refused(tmp_path):
     write_eval_bin(path, np.zeros((1, 240, 320, 3), np.float32))
     with pytest.raises(InputError, match=r"has 0 valid points in its first frames"):
         open_sequence(path)
+
+
+def test_rendered_kinect_sequence_through_the_public_convention(tmp_path):
+    from tests.io._scene import rendered_sequence
+
+    seq = rendered_sequence()  # sensor noise, quantisation and holes like a Kinect
+    path = tmp_path / "seq_r.bin"
+    _write(path, seq, CONVENTIONS["negated-swapped"], markers=False)
+    back = open_sequence(path)
+    np.testing.assert_allclose(back.intrinsics, seq.intrinsics, atol=1e-3)
+    assert back.fit_residual_px < 1e-3
+    got = collect(back)
+    assert np.abs(got.depth_mm.astype(int) - seq.depth_mm).max() <= 1
+    np.testing.assert_allclose(got.joints, seq.joints, atol=1e-5)

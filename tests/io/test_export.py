@@ -135,3 +135,15 @@ def test_bvh_holds_rotations_over_nan_frames_and_refuses_a_joint_never_seen(tmp_
 def test_unknown_extension_lists_writers(tmp_path):
     with pytest.raises(InputError, match=r"expected one of \.bvh, \.csv, \.jsonl, \.npz"):
         write_track(_track(rigid_joints(2)), tmp_path / "t.txt")
+
+
+@pytest.mark.parametrize("motion", ["wave", "cartwheel", "hand_stand"])
+def test_bvh_round_trip_on_rendered_ground_truth(tmp_path, motion):
+    from tests.io._scene import rendered_sequence
+
+    seq = rendered_sequence(motion, frames=40, width=80, height=60)
+    write_track(_track(seq.joints), tmp_path / "g.bvh", sequence=seq)
+    mocap, pos = _fk_with_bvh_package(tmp_path / "g.bvh")
+    assert mocap.frame_time == pytest.approx(1 / seq.fps)
+    err = max(np.linalg.norm(pos[n] @ BVH_FROM_CAM - seq.joints[:, i], axis=1).max() for i, n in enumerate(JOINT_NAMES))
+    assert err < 1e-3

@@ -88,3 +88,16 @@ def test_bad_labels_and_depth_refused(tmp_path):
     (tmp_path / "junk.h5").write_bytes(b"not hdf5")
     with pytest.raises(InputError, match=r"junk\.h5: is not a readable HDF5 file"):
         open_sequence(tmp_path / "junk.h5")
+
+
+def test_rendered_sequence_round_trip(tmp_path):
+    from tests.io._scene import rendered_sequence
+
+    seq = rendered_sequence()
+    # ITOP's camera is fixed: render-independent check of depth, mask and joints only
+    path = tmp_path / "ITOP_r_depth_map.h5"
+    write_itop(path, seq.depth_mm / 1000.0, seq.joints, segmentation=np.where(seq.mask, 0, -1))
+    got = collect(open_sequence(path))
+    assert np.abs(got.depth_mm.astype(int) - seq.depth_mm).max() <= 1
+    np.testing.assert_array_equal(got.mask, seq.mask)
+    np.testing.assert_allclose(got.joints, seq.joints, atol=1e-6)

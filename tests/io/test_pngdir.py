@@ -109,3 +109,16 @@ def test_writer_refuses_existing_folder(tmp_path):
     with pytest.raises(InputError, match="already exists"):
         save_png_folder(scene_sequence(t=1), tmp_path / "rec")
     assert (tmp_path / "rec" / "x").read_text() == "keep"
+
+
+def test_rendered_sequence_round_trip(tmp_path):
+    from tests.io._scene import rendered_sequence
+
+    seq = rendered_sequence()
+    save_png_folder(seq, tmp_path / "r")
+    got = open_sequence(tmp_path / "r")
+    assert got.intrinsics == seq.intrinsics and got.fps == seq.fps
+    for f in got:
+        np.testing.assert_array_equal(f.depth_mm, seq.depth_mm[f.index])
+        np.testing.assert_array_equal(f.mask, seq.mask[f.index])
+        np.testing.assert_allclose(f.joints_gt, seq.joints[f.index])

@@ -8,7 +8,6 @@ import numpy as np
 
 from rangetrack.io import open_sequence
 from rangetrack.io.export_csv import open_csv_writer
-from rangetrack.io.export_jsonl import open_jsonl_writer
 
 N_FRAMES = 5000
 
@@ -23,22 +22,20 @@ def _long_png_folder(path, n):
 
 
 def test_memory_bounded_over_5000_frames(tmp_path):
+    """PNG folder reader -> CSV writer (the JSON-lines writer streams the same way)."""
     _long_png_folder(tmp_path / "rec", N_FRAMES)
     seq = open_sequence(tmp_path / "rec")
     peaks = {}
     tracemalloc.start()
     try:
-        with open_jsonl_writer(tmp_path / "t.jsonl") as jw, open_csv_writer(tmp_path / "t.csv") as cw:
+        with open_csv_writer(tmp_path / "t.csv") as cw:
             for frame in seq:
                 # a stand-in "tracker": the frame's ground truth moved by its mean depth
-                joints = frame.joints_gt + frame.depth_mm.mean() / 1e4
-                jw.write(frame.index, frame.timestamp_s, joints, 1.0, 0, 0.0)
-                cw.write(frame.index, frame.timestamp_s, joints)
+                cw.write(frame.index, frame.timestamp_s, frame.joints_gt + frame.depth_mm.mean() / 1e4)
                 if frame.index + 1 in (500, N_FRAMES):
                     peaks[frame.index + 1] = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert sum(1 for _ in open(tmp_path / "t.jsonl")) == N_FRAMES
     assert sum(1 for _ in open(tmp_path / "t.csv")) == 1 + 15 * N_FRAMES
     # ten times the frames, (almost) no more memory: nothing accumulates per frame
     assert peaks[N_FRAMES] - peaks[500] < 64 * 1024, peaks

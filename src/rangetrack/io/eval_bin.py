@@ -82,6 +82,9 @@ MARKER_NAMES: dict[str, str] = {
 
 #: Pixels pooled from the first frames for the axis and intrinsics fit.
 FIT_FRAMES = 10
+#: A pinhole camera reprojects its own point image to a small fraction of a pixel (float32
+#: rounding); more than this means the model does not fit, and is logged as a warning.
+MAX_GOOD_RESIDUAL_PX = 0.5
 MIN_FIT_PIXELS = 50
 
 
@@ -189,7 +192,8 @@ class EvalSequence(Sequence):
     joint_ids : dict int -> canonical name, optional
         Overrides :data:`OPENNI_JOINT_IDS`.
     fps : float
-        The recording's frame rate (the paper: approximately 30).
+        The recording's frame rate (the paper: approximately 30). Frame times are the records'
+        frame numbers, counted from the first record's, over ``fps``.
 
     Attributes
     ----------
@@ -246,10 +250,24 @@ class EvalSequence(Sequence):
         self.joints_from = ("joints" if has_ids else "markers") if joints_from == "auto" else joints_from
         self.has_joints = has_ids if self.joints_from == "joints" else has_names
         self.joint_scale = self._joint_unit(first)
-        log.info(
-            "%s: %d frames; axes %s; fitted fx=%.2f fy=%.2f cx=%.2f cy=%.2f, RMS residual %.4f px",
+        self._frame0 = int(first[0]["frame"])
+        level = logging.WARNING if self.fit_residual_px > MAX_GOOD_RESIDUAL_PX else logging.INFO
+        log.log(
+            level, "%s: %d frames; axes %s; fitted fx=%.2f fy=%.2f cx=%.2f cy=%.2f, RMS residual %.4f px",
             self.name, self._n, self.fit.describe(), *self.intrinsics, self.fit_residual_px,
         )
+
+    @property
+    def reader_info(self) -> dict:
+        """What the reader found in the file, for reports (``rangetrack info``-style)."""
+        return {
+            "axes": self.fit.describe(),
+            "fit_residual_px": self.fit_residual_px,
+            "fit_correlation": self.fit.correlation,
+            "joints_from": self.joints_from,
+            "joint_scale": self.joint_scale,
+            "magic": self.magic,
+        }
 
     def __len__(self) -> int:
         return self._n
@@ -338,7 +356,9 @@ class EvalSequence(Sequence):
                     raise InputError(self.path, f"record {t} has points with negative depth under the fitted axes")
                 depth, _ = depth_mm_from_m(z, self.path, f"record {t} points")
                 joints = self._joints(rec) if self.has_joints else None
-                yield Frame(index=t, depth_mm=depth, mask=None, joints_gt=joints, timestamp_s=t / self.fps)
+                # the record's own frame number keeps the timing right across dropped frames
+                stamp = (int(rec["frame"]) - self._frame0) / self.fps
+                yield Frame(index=t, depth_mm=depth, mask=None, joints_gt=joints, timestamp_s=stamp)
 
 
 def open_eval_bin(path: str | os.PathLike, **kwargs) -> EvalSequence:
