@@ -97,3 +97,21 @@ def test_realsense_recording_through_the_sdk_playback(tmp_path, units_m):
     want = np.rint(np.stack(raw) * (seq.depth_scale * 1000)).astype(np.uint16)
     np.testing.assert_array_equal(got.depth_mm, want)
     np.testing.assert_allclose(got.timestamps_s, np.arange(4) / 30.0, atol=1e-6)
+
+
+def test_installed_but_broken_library_is_named(monkeypatch, tmp_path):
+    import importlib
+
+    import rangetrack.io.cameras as cameras
+
+    real_import = importlib.import_module
+
+    def broken(name, *a):
+        if name == "pyrealsense2":
+            raise ImportError("libusb-1.0.so.0: cannot open shared object file")
+        return real_import(name, *a)
+
+    monkeypatch.setattr(cameras.importlib, "import_module", broken)
+    monkeypatch.setattr(cameras.importlib.util, "find_spec", lambda name: object())
+    with pytest.raises(InputError, match=r"^realsense: pyrealsense2 is installed but cannot be imported: libusb"):
+        cameras.require_extra("realsense", "reading .bag files")

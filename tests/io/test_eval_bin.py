@@ -121,3 +121,14 @@ def test_rendered_kinect_sequence_through_the_public_convention(tmp_path):
     got = collect(back)
     assert np.abs(got.depth_mm.astype(int) - seq.depth_mm).max() <= 1
     np.testing.assert_allclose(got.joints, seq.joints, atol=1e-5)
+
+
+def test_lateral_axis_of_one_sign_is_not_taken_for_depth(tmp_path):
+    # principal point far left of the image: every x is positive, like depth
+    seq = scene_sequence(t=2, h=240, w=320)
+    seq.intrinsics = seq.intrinsics._replace(cx=-400.0)
+    path = tmp_path / "seq_o.bin"
+    _write(path, seq, CONVENTIONS["depth-first"], markers=False)
+    back = open_sequence(path)
+    np.testing.assert_array_equal(back.fit.cam_from_data, CONVENTIONS["depth-first"].T)
+    assert back.intrinsics.cx == pytest.approx(-400.0, abs=1e-3) and back.fit_residual_px < 1e-3

@@ -14,6 +14,7 @@ here has been run against real hardware or a real recording; see docs/readers.md
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import os
 from pathlib import Path
 from typing import Iterator
@@ -45,9 +46,16 @@ def require_extra(extra: str, what: str):
     extra : key of :data:`EXTRAS`
     what : what needs it, for the message (``"reading .bag files"``)
     """
+    name = EXTRAS[extra]
     try:
-        return importlib.import_module(EXTRAS[extra])
-    except ImportError:
+        return importlib.import_module(name)
+    except ImportError as exc:
+        try:
+            installed = importlib.util.find_spec(name) is not None
+        except (ValueError, ImportError):
+            installed = False
+        if installed:  # e.g. pyrealsense2 without the system's libusb
+            raise InputError(extra, f"{name} is installed but cannot be imported: {exc}") from None
         raise MissingExtraError(what, extra) from None
 
 

@@ -79,7 +79,7 @@ class ItopSequence(Sequence):
         self._warned = False
         self._depth = self._open(self.path, h5py)
         if "data" not in self._depth:
-            raise InputError(self.path, "missing dataset 'data', expected (N, 240, 320) depth in metres")
+            raise InputError(self.path, "missing dataset 'data', expected an ITOP depth file with (N, 240, 320) depth in metres")
         data = self._depth["data"]
         if data.ndim != 3 or data.dtype.kind != "f":
             raise InputError(self.path, f"data has shape {data.shape} dtype {data.dtype}, expected (N, H, W) float metres")
