@@ -121,7 +121,9 @@ def _draw_grid(img: np.ndarray, framing: SideViewFraming, scale: float) -> None:
     for z in np.arange(first, z_right, GRID_STEP_M):
         col = int(round((z - framing.z_left_m) * framing.px_per_m))
         cv2.line(img, (col, 0), (col, framing.height - 1), _GRID, 1)
-        cv2.putText(img, f"{z:.1f} m", (col + 3, framing.height - int(8 * scale)), font, 0.4 * scale, _LABEL, 1, cv2.LINE_AA)
+        label = f"{z:.1f} m"
+        if col + 3 + cv2.getTextSize(label, font, 0.4 * scale, 1)[0][0] < framing.width:
+            cv2.putText(img, label, (col + 3, framing.height - int(8 * scale)), font, 0.4 * scale, _LABEL, 1, cv2.LINE_AA)
     row = int(round(framing.row0))
     if 0 <= row < framing.height:
         cv2.line(img, (0, row), (framing.width - 1, row), _GRID, 1, cv2.LINE_4)
