@@ -1,1 +1,23 @@
 """The body: skeleton topology, the prototypical capsule model, the partial-pose library."""
+
+from .model import (
+    ARM_CONFIGURATIONS,
+    MODEL_JOINT_NAMES,
+    BodyModel,
+    arm_proposal,
+    body_frame,
+    build_body_model,
+    default_body_model,
+    reset_pose,
+)
+
+__all__ = [
+    "ARM_CONFIGURATIONS",
+    "MODEL_JOINT_NAMES",
+    "BodyModel",
+    "arm_proposal",
+    "body_frame",
+    "build_body_model",
+    "default_body_model",
+    "reset_pose",
+]

@@ -1,0 +1,99 @@
+"""Numba kernels of capsule geometry: closest points on segments and between segments."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def segment_param(p0, p1, p2, a0, a1, a2, b0, b1, b2):
+    """Parameter t in [0, 1] of the point of segment A->B closest to p (scalars, no allocation)."""
+    d0 = b0 - a0
+    d1 = b1 - a1
+    d2 = b2 - a2
+    dd = d0 * d0 + d1 * d1 + d2 * d2
+    if dd < 1e-18:
+        return 0.0
+    t = ((p0 - a0) * d0 + (p1 - a1) * d1 + (p2 - a2) * d2) / dd
+    if t < 0.0:
+        return 0.0
+    if t > 1.0:
+        return 1.0
+    return t
+
+
+@numba.njit(cache=True)
+def capsule_signed_distance(p, a, b, r):
+    """Signed distance of point p to the capsule (segment a-b, radius r) and the segment parameter.
+
+    Parameters
+    ----------
+    p, a, b : ndarray (3,) float64
+    r : float
+
+    Returns
+    -------
+    (distance, t) : distance < 0 inside the capsule; t in [0, 1] locates the axis point.
+    """
+    t = segment_param(p[0], p[1], p[2], a[0], a[1], a[2], b[0], b[1], b[2])
+    q0 = a[0] + t * (b[0] - a[0]) - p[0]
+    q1 = a[1] + t * (b[1] - a[1]) - p[1]
+    q2 = a[2] + t * (b[2] - a[2]) - p[2]
+    return np.sqrt(q0 * q0 + q1 * q1 + q2 * q2) - r, t
+
+
+@numba.njit(cache=True)
+def segment_segment_scalar(a0, a1, a2, b0, b1, b2, c0, c1, c2, e0, e1, e2):
+    """Parameters (s, t) of the closest points a + s (b - a) and c + t (e - c) of two segments.
+
+    The standard clamped solution (Ericson, Real-Time Collision Detection, 5.1.9), on scalars so
+    that the hot loops allocate nothing.
+    """
+    u0 = b0 - a0
+    u1 = b1 - a1
+    u2 = b2 - a2
+    v0 = e0 - c0
+    v1 = e1 - c1
+    v2 = e2 - c2
+    r0 = a0 - c0
+    r1 = a1 - c1
+    r2 = a2 - c2
+    aa = u0 * u0 + u1 * u1 + u2 * u2
+    ee = v0 * v0 + v1 * v1 + v2 * v2
+    f = v0 * r0 + v1 * r1 + v2 * r2
+    eps = 1e-18
+    if aa <= eps and ee <= eps:
+        return 0.0, 0.0
+    if aa <= eps:
+        return 0.0, min(max(f / ee, 0.0), 1.0)
+    cc = u0 * r0 + u1 * r1 + u2 * r2
+    if ee <= eps:
+        return min(max(-cc / aa, 0.0), 1.0), 0.0
+    bb = u0 * v0 + u1 * v1 + u2 * v2
+    den = aa * ee - bb * bb
+    s = 0.0
+    if den > eps:
+        s = min(max((bb * f - cc * ee) / den, 0.0), 1.0)
+    t = (bb * s + f) / ee
+    if t < 0.0:
+        t = 0.0
+        s = min(max(-cc / aa, 0.0), 1.0)
+    elif t > 1.0:
+        t = 1.0
+        s = min(max((bb - cc) / aa, 0.0), 1.0)
+    return s, t
+
+
+@numba.njit(cache=True)
+def segment_segment_params(a, b, c, d):
+    """Parameters (s, t) of the closest points a + s (b - a) and c + t (d - c); arrays (3,)."""
+    return segment_segment_scalar(a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[0], d[1], d[2])
+
+
+@numba.njit(cache=True)
+def capsule_capsule_distance(a, b, ra, c, d, rc):
+    """Surface distance of two capsules (negative when they intersect) and the closest params."""
+    s, t = segment_segment_params(a, b, c, d)
+    q = (a + s * (b - a)) - (c + t * (d - c))
+    return np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) - ra - rc, s, t

@@ -1,0 +1,430 @@
+"""The prototypical capsule human: joints, capsules, links, the reset pose and the arm library.
+
+Where the numbers come from
+---------------------------
+Everything is read from the MuJoCo CMU humanoid ``dm_control_humanoid_CMU_V2020.xml`` (in the
+shared data folder) by forward kinematics of its rest pose (body ``pos``/``quat`` chained from
+the root; the rest pose is a T-pose with the legs spread 20 degrees):
+
+- joint centres (metres, XML frame x = subject's left, y = up, z = forward): hips = ``lfemur`` /
+  ``rfemur`` bodies, knees = ``ltibia``, ankles = ``lfoot``, shoulders = ``lhumerus``, elbows =
+  ``lradius``, wrists = ``lhand`` (the rig's ``lwrist`` bone is the distal forearm); neck = midpoint of the shoulders (it coincides with the
+  ``upperneck`` body); head = centre of the ``head`` geom; torso = midway between the neck and
+  the centre of the hips (the canonical convention of the project).
+- bone lengths: the distances between those centres, so lengths do not depend on the pose.
+- radii: the capsule ``size[0]`` of the geoms: head 0.095, upperneck 0.05, thorax 0.095,
+  upperback 0.09, root 0.1, femur 0.07 (0.085 at the top), tibia 0.04, humerus 0.042, radius
+  0.03, hand ellipsoid 0.035-0.045.  Torso capsules are placed at the XML geoms' heights.
+
+The model's state is the 15 canonical joints in camera coordinates.  A capsule's two end points
+are fixed affine combinations of up to three joints (weights found once from the reference
+pose), so the torso can have volume and the hands can extend beyond the wrists without extra
+state.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ._kernels import capsule_capsule_distance
+from ..joints import JOINT_NAMES
+
+#: The model's joints: the 15 canonical ones, then the toe tips (the feet point forward, which no
+#: affine combination of the canonical joints can express).
+MODEL_JOINT_NAMES: tuple[str, ...] = JOINT_NAMES + ("left_toe", "right_toe")
+JI: dict[str, int] = {n: i for i, n in enumerate(MODEL_JOINT_NAMES)}
+N_MODEL_JOINTS = len(MODEL_JOINT_NAMES)
+
+#: MuJoCo XML frame (x left, y up, z forward) -> camera frame of a subject facing the camera
+#: (x right = subject's left, y down, z away from the camera).
+CAM_FROM_XML = np.diag([1.0, -1.0, -1.0])
+
+#: Number of joints an end point of a capsule may combine.
+ANCHORS = 3
+
+
+def default_xml_path() -> Path:
+    """Path of the reference humanoid XML in the shared data folder (``../shared`` of the repo)."""
+    env = os.environ.get("RANGETRACK_BODY_XML")
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        cand = parent / "shared" / "data" / "body" / "dm_control_humanoid_CMU_V2020.xml"
+        if cand.exists():
+            return cand
+    return here.parents[3].parent / "shared" / "data" / "body" / "dm_control_humanoid_CMU_V2020.xml"
+
+
+def _quat_matrix(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _vec(text: str | None, default: str) -> np.ndarray:
+    return np.array([float(v) for v in (text or default).split()], dtype=np.float64)
+
+
+def read_mujoco_rest_pose(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, tuple[np.ndarray, float]]]:
+    """Forward kinematics of a MuJoCo body tree in its rest pose.
+
+    Returns
+    -------
+    bodies : dict name -> ndarray (3,), body origin in the root frame, metres
+    geoms : dict name -> (centre (3,), radius), geom centre in the root frame and ``size[0]``
+    """
+    path = os.fspath(path)
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise InputError(path, f"cannot read the body XML ({exc})") from None
+    world = root.find("worldbody")
+    top = None if world is None else world.find("body")
+    if top is None:
+        raise InputError(path, "worldbody has no body, expected a MuJoCo humanoid")
+    bodies: dict[str, np.ndarray] = {}
+    geoms: dict[str, tuple[np.ndarray, float]] = {}
+
+    def walk(body, rot, pos):
+        p = pos + rot @ _vec(body.get("pos"), "0 0 0")
+        r = rot @ _quat_matrix(_vec(body.get("quat"), "1 0 0 0"))
+        bodies[body.get("name")] = p
+        for g in body.findall("geom"):
+            size = _vec(g.get("size"), "0")
+            geoms[g.get("name")] = (p + r @ _vec(g.get("pos"), "0 0 0"), float(size[0]))
+        for child in body.findall("body"):
+            walk(child, r, p)
+
+    walk(top, np.eye(3), np.zeros(3))
+    return bodies, geoms
+
+
+@dataclass(frozen=True)
+class BodyModel:
+    """The prototypical capsule body at scale h = 1, in the camera frame of a subject facing it.
+
+    Attributes
+    ----------
+    ref_joints : ndarray (17, 3) float64
+        Reference model joints (:data:`MODEL_JOINT_NAMES`) in the reset pose (standing, arms slightly spread), camera frame,
+        metres, the torso joint at the origin.
+    cap_idx : ndarray (C, 6) int64
+        Joint indices of the capsules' end points: columns 0-2 make end A, 3-5 end B.
+    cap_w : ndarray (C, 6) float64
+        Affine weights of those joints (each end's three weights sum to 1).
+    cap_r : ndarray (C,) float64
+        Capsule radii at scale 1, metres.
+    cap_names : tuple of str
+    links : ndarray (L, 2) int64
+        Joint pairs whose distance is held within (1 +/- epsilon) h length.
+    link_len : ndarray (L,) float64
+        Reference lengths, metres.
+    link_tol : ndarray (L,) float64
+        Factor on the tolerance epsilon per link.
+    collision_pairs : ndarray (P, 2) int64
+        Capsule pairs sharing no joint, which must not intersect.
+    samples_cap, samples_t : ndarray (S,) int64 / float64
+        Points on the capsule centre lines used by the silhouette and Z-surface constraints:
+        capsule index and parameter t along A->B.
+    height : float
+        Standing height (sole to top of head) of the reference at scale 1, metres.
+    """
+
+    ref_joints: np.ndarray
+    cap_idx: np.ndarray
+    cap_w: np.ndarray
+    cap_r: np.ndarray
+    cap_names: tuple
+    links: np.ndarray
+    link_len: np.ndarray
+    link_tol: np.ndarray
+    collision_pairs: np.ndarray
+    samples_cap: np.ndarray
+    samples_t: np.ndarray
+    height: float
+
+    @property
+    def n_joints(self) -> int:
+        return int(self.ref_joints.shape[0])
+
+    def endpoints(self, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Capsule end points of a pose: ``A, B`` each (C, 3), camera frame, metres."""
+        pa = np.einsum("ck,ckd->cd", self.cap_w[:, :3], joints[self.cap_idx[:, :3]])
+        pb = np.einsum("ck,ckd->cd", self.cap_w[:, 3:], joints[self.cap_idx[:, 3:]])
+        return pa, pb
+
+
+def _affine_weights(point: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+    """Weights w (k,), sum 1, with sum w_i anchors_i closest to point (least squares, min norm)."""
+    k = anchors.shape[0]
+    # the sum-to-one row is weighted heavily so that it holds (to 1e-9) while the position is
+    # matched in the least-squares sense
+    a = np.vstack([anchors.T, np.full((1, k), 1e6)])
+    b = np.concatenate([point, [1e6]])
+    w, *_ = np.linalg.lstsq(a, b, rcond=None)
+    return w
+
+
+def _reference_joints_xml(bodies, geoms) -> np.ndarray:
+    j = np.zeros((N_MODEL_JOINTS, 3))
+    for side, s in (("left", "l"), ("right", "r")):
+        j[JI[f"{side}_shoulder"]] = bodies[f"{s}humerus"]
+        j[JI[f"{side}_elbow"]] = bodies[f"{s}radius"]
+        # The CMU rig splits the forearm into ``radius`` and ``wrist`` bones (for forearm twist);
+        # the anatomical wrist, where the hand starts, is the ``hand`` body.
+        j[JI[f"{side}_hand"]] = bodies[f"{s}hand"]
+        j[JI[f"{side}_hip"]] = bodies[f"{s}femur"]
+        j[JI[f"{side}_knee"]] = bodies[f"{s}tibia"]
+        j[JI[f"{side}_foot"]] = bodies[f"{s}foot"]
+        j[JI[f"{side}_toe"]] = bodies[f"{s}toes"]
+    j[JI["neck"]] = 0.5 * (j[JI["left_shoulder"]] + j[JI["right_shoulder"]])
+    j[JI["head"]] = geoms["head"][0]
+    pelvis = 0.5 * (j[JI["left_hip"]] + j[JI["right_hip"]])
+    j[JI["torso"]] = 0.5 * (j[JI["neck"]] + pelvis)
+    return j
+
+
+def _rest_pose(j_xml: np.ndarray) -> np.ndarray:
+    """Reset pose from the T-pose lengths: upright, legs straight, arms 20 degrees from the body."""
+    lengths = lambda a, b: float(np.linalg.norm(j_xml[JI[a]] - j_xml[JI[b]]))  # noqa: E731
+    up = np.array([0.0, 1.0, 0.0])
+    j = j_xml.copy()
+    for side, sx in (("left", 1.0), ("right", -1.0)):
+        hip = j[JI[f"{side}_hip"]]
+        thigh = lengths(f"{side}_hip", f"{side}_knee")
+        shank = lengths(f"{side}_knee", f"{side}_foot")
+        j[JI[f"{side}_knee"]] = hip - thigh * up
+        j[JI[f"{side}_foot"]] = hip - (thigh + shank) * up
+        foot = lengths(f"{side}_foot", f"{side}_toe")
+        toe_dir = np.array([0.0, -0.35, 1.0]) / np.hypot(0.35, 1.0)
+        j[JI[f"{side}_toe"]] = j[JI[f"{side}_foot"]] + foot * toe_dir
+        sh = j[JI[f"{side}_shoulder"]]
+        upper = lengths(f"{side}_shoulder", f"{side}_elbow")
+        fore = lengths(f"{side}_elbow", f"{side}_hand")
+        ang = np.deg2rad(20.0)
+        d = np.array([sx * np.sin(ang), -np.cos(ang), 0.0])
+        j[JI[f"{side}_elbow"]] = sh + upper * d
+        d2 = np.array([sx * np.sin(ang * 0.7), -np.cos(ang * 0.7), 0.15])
+        d2 /= np.linalg.norm(d2)
+        j[JI[f"{side}_hand"]] = j[JI[f"{side}_elbow"]] + fore * d2
+    return j
+
+
+def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
+    """Build the prototypical body from the reference humanoid XML (see the module docstring)."""
+    bodies, geoms = read_mujoco_rest_pose(xml_path or default_xml_path())
+    j_xml = _reference_joints_xml(bodies, geoms)
+    rest_xml = _rest_pose(j_xml)
+    r = {name: geoms[name][1] for name in geoms}
+    y_of = lambda name: float(geoms[name][0][1])  # noqa: E731
+    neck, torso = rest_xml[JI["neck"]], rest_xml[JI["torso"]]
+    lsh, rsh = rest_xml[JI["left_shoulder"]], rest_xml[JI["right_shoulder"]]
+    lhip, rhip = rest_xml[JI["left_hip"]], rest_xml[JI["right_hip"]]
+    head = rest_xml[JI["head"]]
+
+    def at(y, x, z=None, base=torso):
+        return np.array([x, y, base[2] if z is None else z])
+
+    caps = []  # (name, pointA, anchorsA, pointB, anchorsB, radius)
+    caps.append(("head", head, ["head"], head, ["head"], r["head"] + 0.005))
+    neck_top = at(y_of("upperneck"), 0.0)
+    neck_low = at(0.5 * (y_of("lowerneck") + neck[1]), 0.0)
+    caps.append(("neck", neck_top, ["head", "neck"], neck_low, ["neck", "torso"], r["upperneck"] + 0.01))
+    # The chest, upper back and pelvis are lateral capsules at the XML geoms' heights, spanning the
+    # geoms' half-lengths; their ends follow the shoulders (chest) or the hips (pelvis).
+    for name, geom, a_left, a_right in (
+        ("chest", "thorax", ["neck", "torso", "left_shoulder"], ["neck", "torso", "right_shoulder"]),
+        ("belly", "upperback", ["torso", "left_hip", "neck"], ["torso", "right_hip", "neck"]),
+        ("pelvis", "root_geom", ["torso", "left_hip", "right_hip"], ["torso", "right_hip", "left_hip"]),
+    ):
+        half = 0.06 if geom != "root_geom" else 0.07
+        y = y_of(geom)
+        caps.append((name, at(y, half), a_left, at(y, -half), a_right, r[geom]))
+    caps.append(("shoulders", lsh, ["left_shoulder"], rsh, ["right_shoulder"], r["lhumerus"] + 0.01))
+    for side, s in (("left", "l"), ("right", "r")):
+        sh, el, wr = (rest_xml[JI[f"{side}_{n}"]] for n in ("shoulder", "elbow", "hand"))
+        hp, kn, an = (rest_xml[JI[f"{side}_{n}"]] for n in ("hip", "knee", "foot"))
+        caps.append((f"{side}_upper_arm", sh, [f"{side}_shoulder"], el, [f"{side}_elbow"], r[f"{s}humerus"]))
+        caps.append((f"{side}_forearm", el, [f"{side}_elbow"], wr, [f"{side}_hand"], r[f"{s}radius"] + 0.005))
+        # The hand reaches ~0.15 m past the wrist along the forearm: an extrapolated end point.
+        fore = (wr - el) / np.linalg.norm(wr - el)
+        caps.append((f"{side}_palm", wr, [f"{side}_hand"], wr + 0.13 * fore, [f"{side}_elbow", f"{side}_hand"], 0.04))
+        caps.append((f"{side}_thigh", hp, [f"{side}_hip"], kn, [f"{side}_knee"], 0.5 * (r[f"{s}femur"] + r[f"{s}femur_upper"])))
+        caps.append((f"{side}_shank", kn, [f"{side}_knee"], an, [f"{side}_foot"], r[f"{s}tibia"] + 0.01))
+        toe = rest_xml[JI[f"{side}_toe"]]
+        caps.append((f"{side}_foot", an, [f"{side}_foot"], toe, [f"{side}_toe"], 0.045))
+
+    c = len(caps)
+    cap_idx = np.zeros((c, 6), np.int64)
+    cap_w = np.zeros((c, 6), np.float64)
+    radii = np.zeros(c)
+    names = []
+    for ci, (name, pa, aa, pb, ab, rad) in enumerate(caps):
+        for off, p, anchors in ((0, pa, aa), (3, pb, ab)):
+            idx = [JI[a] for a in anchors]
+            w = _affine_weights(p, rest_xml[idx])
+            cap_idx[ci, off : off + len(idx)] = idx
+            cap_w[ci, off : off + len(idx)] = w
+            cap_idx[ci, off + len(idx) : off + 3] = idx[0]
+        radii[ci] = rad
+        names.append(name)
+
+    link_names = [
+        ("head", "neck"), ("neck", "torso"), ("neck", "left_shoulder"), ("neck", "right_shoulder"),
+        ("left_shoulder", "right_shoulder"), ("left_shoulder", "torso"), ("right_shoulder", "torso"),
+        ("torso", "left_hip"), ("torso", "right_hip"), ("left_hip", "right_hip"),
+        ("left_shoulder", "left_elbow"), ("left_elbow", "left_hand"),
+        ("right_shoulder", "right_elbow"), ("right_elbow", "right_hand"),
+        ("left_hip", "left_knee"), ("left_knee", "left_foot"),
+        ("right_hip", "right_knee"), ("right_knee", "right_foot"),
+        ("left_foot", "left_toe"), ("right_foot", "right_toe"),
+        ("left_knee", "left_toe"), ("right_knee", "right_toe"),
+    ]
+    links = np.array([(JI[a], JI[b]) for a, b in link_names], np.int64)
+    # Lengths from the T-pose, except knee-toe, which only exists in the reset pose (foot at a
+    # right angle to the shank); that link gets a wider tolerance (the ankle flexes).
+    link_len = np.linalg.norm(j_xml[links[:, 0]] - j_xml[links[:, 1]], axis=1)
+    link_tol = np.ones(len(link_names))
+    for i, (a, b) in enumerate(link_names):
+        if b.endswith("_toe") and a.endswith("_knee"):
+            link_len[i] = np.linalg.norm(rest_xml[JI[a]] - rest_xml[JI[b]])
+            link_tol[i] = 2.0
+
+    pa = np.einsum("ck,ckd->cd", cap_w[:, :3], rest_xml[cap_idx[:, :3]])
+    pb = np.einsum("ck,ckd->cd", cap_w[:, 3:], rest_xml[cap_idx[:, 3:]])
+    # Capsules that share no joint must not intersect; pairs that already touch in the reference
+    # pose (the trunk's overlapping pieces) are parts of one rigid volume and are left out.
+    joint_sets = [set(cap_idx[ci][np.abs(cap_w[ci]) > 1e-9].tolist()) for ci in range(c)]
+    pairs = [
+        (a, b)
+        for a in range(c)
+        for b in range(a + 1, c)
+        if not (joint_sets[a] & joint_sets[b])
+        and capsule_capsule_distance(pa[a], pb[a], radii[a], pa[b], pb[b], radii[b])[0] > 0.0
+    ]
+    s_cap, s_t = [], []
+    for ci in range(c):
+        length = float(np.linalg.norm(pb[ci] - pa[ci]))
+        n = max(1, int(np.ceil(length / 0.08))) + 1 if length > 1e-6 else 1
+        for t in np.linspace(0.0, 1.0, n) if n > 1 else [0.0]:
+            s_cap.append(ci)
+            s_t.append(float(t))
+
+    top = head[1] + r["head"]
+    sole = rest_xml[JI["left_foot"]][1] - 0.08  # the ankle's height above the sole
+    ref_cam = (rest_xml - rest_xml[JI["torso"]]) @ CAM_FROM_XML.T
+    return BodyModel(
+        ref_joints=ref_cam,
+        cap_idx=cap_idx,
+        cap_w=cap_w,
+        cap_r=radii,
+        cap_names=tuple(names),
+        links=links,
+        link_len=link_len,
+        link_tol=link_tol,
+        collision_pairs=np.array(pairs, np.int64).reshape(-1, 2),
+        samples_cap=np.array(s_cap, np.int64),
+        samples_t=np.array(s_t, np.float64),
+        height=float(top - sole),
+    )
+
+
+def body_frame(joints: np.ndarray) -> np.ndarray:
+    """Orthonormal body axes of a pose, rows (subject's left, subject's up, subject's forward).
+
+    Parameters
+    ----------
+    joints : ndarray (15, 3), camera frame, metres
+    """
+    left = joints[JI["left_shoulder"]] - joints[JI["right_shoulder"]]
+    left = left + joints[JI["left_hip"]] - joints[JI["right_hip"]]
+    up = joints[JI["neck"]] - 0.5 * (joints[JI["left_hip"]] + joints[JI["right_hip"]])
+    up = up / max(np.linalg.norm(up), 1e-9)
+    left = left - up * np.dot(left, up)
+    n = np.linalg.norm(left)
+    left = np.array([1.0, 0.0, 0.0]) if n < 1e-9 else left / n
+    fwd = np.cross(left, up)
+    return np.stack([left, up, fwd])
+
+
+#: The arm configurations of the jump library, as (elbow, hand) directions in body axes
+#: (left, up, forward) for the subject's left arm (the right arm mirrors the first axis):
+#: hanging down, reaching forward towards the camera, raised above the head.
+ARM_CONFIGURATIONS: tuple[tuple[tuple[float, float, float], tuple[float, float, float]], ...] = (
+    ((0.15, -1.0, 0.0), (0.05, -1.0, 0.1)),
+    ((0.1, -0.2, 1.0), (0.0, 0.0, 1.0)),
+    ((0.2, 1.0, 0.0), (0.0, 1.0, 0.1)),
+)
+
+
+def arm_proposal(joints: np.ndarray, model: BodyModel, scale: float, side: str, config: int) -> np.ndarray:
+    """A pose with one arm moved to a library configuration, the rest unchanged.
+
+    Parameters
+    ----------
+    joints : ndarray (J, 3), model joints, camera frame, metres
+    side : "left" or "right"
+    config : int, index into :data:`ARM_CONFIGURATIONS`
+
+    Returns
+    -------
+    ndarray (J, 3)
+    """
+    out = joints.copy()
+    axes = body_frame(joints)
+    mirror = np.array([1.0 if side == "left" else -1.0, 1.0, 1.0])
+    d_el, d_ha = (np.asarray(d) * mirror for d in ARM_CONFIGURATIONS[config])
+    d_el = d_el @ axes
+    d_ha = d_ha @ axes
+    d_el /= np.linalg.norm(d_el)
+    d_ha /= np.linalg.norm(d_ha)
+    ls = {tuple(sorted(p)): l for p, l in zip(map(tuple, model.links), model.link_len)}
+    sh, el, ha = JI[f"{side}_shoulder"], JI[f"{side}_elbow"], JI[f"{side}_hand"]
+    out[el] = out[sh] + scale * ls[tuple(sorted((sh, el)))] * d_el
+    out[ha] = out[el] + scale * ls[tuple(sorted((el, ha)))] * d_ha
+    return out
+
+
+def reset_pose(model: BodyModel, centroid: np.ndarray, scale: float) -> np.ndarray:
+    """The prototypical pose at ``scale``, facing the camera, its surface centroid at ``centroid``.
+
+    Parameters
+    ----------
+    centroid : ndarray (3,), camera frame, metres: the centroid of the observed foreground points
+        (a surface facing the camera, so the body's axis lies about one torso radius behind it).
+
+    Returns
+    -------
+    ndarray (J, 3), model joints, camera frame, metres
+    """
+    j = model.ref_joints * scale
+    pa, pb = model.endpoints(j)
+    t = model.samples_t[:, None]
+    pts = (1.0 - t) * pa[model.samples_cap] + t * pb[model.samples_cap]
+    w = model.cap_r[model.samples_cap]
+    c = (pts * w[:, None]).sum(0) / w.sum()
+    offset = np.array([0.0, 0.0, 0.1 * scale])
+    return j - c + centroid + offset
+
+
+_DEFAULT: BodyModel | None = None
+
+
+def default_body_model() -> BodyModel:
+    """The body built from the shared reference XML (built once, then kept)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = build_body_model()
+    return _DEFAULT

@@ -1,0 +1,400 @@
+"""Numba kernels of the tracker's hot path: correspondences, gradient step, projections.
+
+State is plain arrays: ``x`` (J, 3) joints; a capsule's end A is ``sum_k cap_w[c, k] x[cap_idx[c, k]]``
+for k < 3 and end B the same for 3 <= k < 6; a point at parameter t on the centre line is
+``(1 - t) A + t B``.  Every kernel works in place on preallocated arrays; none validates.
+:func:`optimize` fuses the whole per-frame loop into one call; the single-stage kernels are what
+it calls, and what the timed path of the tracker calls one by one.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..body._kernels import segment_param, segment_segment_scalar
+
+
+@numba.njit(cache=True)
+def endpoints(x, cap_idx, cap_w, a, b):
+    """Fill ``a``, ``b`` (C, 3) with the capsules' end points of pose ``x``."""
+    for c in range(cap_idx.shape[0]):
+        for d in range(3):
+            sa = 0.0
+            sb = 0.0
+            for k in range(3):
+                sa += cap_w[c, k] * x[cap_idx[c, k], d]
+                sb += cap_w[c, 3 + k] * x[cap_idx[c, 3 + k], d]
+            a[c, d] = sa
+            b[c, d] = sb
+
+
+@numba.njit(cache=True)
+def point_coefs(c, t, cap_idx, cap_w, out_idx, out_coef):
+    """Joints and coefficients of the centre-line point at t of capsule c (duplicates merged).
+
+    Returns the number n of entries written to ``out_idx[:n]``, ``out_coef[:n]``.
+    """
+    n = 0
+    for k in range(6):
+        w = cap_w[c, k] * ((1.0 - t) if k < 3 else t)
+        if w == 0.0:
+            continue
+        j = cap_idx[c, k]
+        found = -1
+        for m in range(n):
+            if out_idx[m] == j:
+                found = m
+        if found >= 0:
+            out_coef[found] += w
+        else:
+            out_idx[n] = j
+            out_coef[n] = w
+            n += 1
+    return n
+
+
+@numba.njit(cache=True)
+def distribute(x, delta0, delta1, delta2, idx, coef, n):
+    """Move joints so the point sum coef_k x_idx_k moves by delta, with the least joint motion."""
+    s = 0.0
+    for m in range(n):
+        s += coef[m] * coef[m]
+    if s < 1e-12:
+        return
+    for m in range(n):
+        f = coef[m] / s
+        x[idx[m], 0] += f * delta0
+        x[idx[m], 1] += f * delta1
+        x[idx[m], 2] += f * delta2
+
+
+@numba.njit(cache=True)
+def correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf):
+    """Step 1: the closest capsule surface for each data point.
+
+    Parameters
+    ----------
+    pts : (N, 3) data points, camera frame, metres
+    a, b : (C, 3) capsule end points; radii : (C,) scaled radii
+    tau : outlier distance, metres: points farther than tau from every surface are dropped
+    corr_cap, corr_t, corr_sdf : (N,) outputs: capsule (-1 for an outlier), parameter, signed distance
+
+    Returns
+    -------
+    float: sum over points of min(sdf, tau)^2 (the robust data energy, before weighting)
+    """
+    energy = 0.0
+    nc = a.shape[0]
+    for i in range(pts.shape[0]):
+        p0 = pts[i, 0]
+        p1 = pts[i, 1]
+        p2 = pts[i, 2]
+        best = 1e30
+        best_c = -1
+        best_t = 0.0
+        for c in range(nc):
+            # cheap rejection: distance to end A minus half the capsule's extent
+            t = segment_param(p0, p1, p2, a[c, 0], a[c, 1], a[c, 2], b[c, 0], b[c, 1], b[c, 2])
+            q0 = a[c, 0] + t * (b[c, 0] - a[c, 0]) - p0
+            q1 = a[c, 1] + t * (b[c, 1] - a[c, 1]) - p1
+            q2 = a[c, 2] + t * (b[c, 2] - a[c, 2]) - p2
+            sdf = np.sqrt(q0 * q0 + q1 * q1 + q2 * q2) - radii[c]
+            if sdf < best:
+                best = sdf
+                best_c = c
+                best_t = t
+        if abs(best) < tau:
+            corr_cap[i] = best_c
+            corr_t[i] = best_t
+            corr_sdf[i] = best
+            energy += best * best
+        else:
+            corr_cap[i] = -1
+            corr_sdf[i] = best
+            energy += tau * tau
+    return energy
+
+
+@numba.njit(cache=True)
+def gradient(pts, a, b, cap_idx, cap_w, corr_cap, corr_t, corr_sdf, x, x_prior, w_data, w_prior,
+             grad, hdiag, tmp_idx, tmp_coef):
+    """Gradient of the energy E = w_data sum sdf^2 + w_prior |x - x_prior|^2 (E = -G), and a
+    diagonal majoriser of its Gauss-Newton curvature per joint (``hdiag`` (J,)), with the
+    correspondences held fixed."""
+    nj = x.shape[0]
+    for j in range(nj):
+        hdiag[j] = 2.0 * w_prior
+        for d in range(3):
+            grad[j, d] = 2.0 * w_prior * (x[j, d] - x_prior[j, d])
+    for i in range(pts.shape[0]):
+        c = corr_cap[i]
+        if c < 0:
+            continue
+        t = corr_t[i]
+        q0 = pts[i, 0] - (a[c, 0] + t * (b[c, 0] - a[c, 0]))
+        q1 = pts[i, 1] - (a[c, 1] + t * (b[c, 1] - a[c, 1]))
+        q2 = pts[i, 2] - (a[c, 2] + t * (b[c, 2] - a[c, 2]))
+        nrm = np.sqrt(q0 * q0 + q1 * q1 + q2 * q2)
+        if nrm < 1e-9:
+            continue
+        # d sdf / d axis-point = -q / |q|
+        g = -2.0 * w_data * corr_sdf[i] / nrm
+        n = point_coefs(c, t, cap_idx, cap_w, tmp_idx, tmp_coef)
+        sum_abs = 0.0
+        for m in range(n):
+            sum_abs += abs(tmp_coef[m])
+        for m in range(n):
+            j = tmp_idx[m]
+            k = tmp_coef[m]
+            grad[j, 0] += g * k * q0
+            grad[j, 1] += g * k * q1
+            grad[j, 2] += g * k * q2
+            # |k| sum|k_m| >= k^2 row by row: a diagonal that majorises the point's c c^T, so the
+            # step cannot overshoot where several joints move one point
+            hdiag[j] += 2.0 * w_data * abs(k) * sum_abs
+
+
+@numba.njit(cache=True)
+def momentum_step(x, x_prev, grad, hdiag, lam, gamma, vel):
+    """Step 2: x <- x + gamma (x - x_prev) - lam H^-1 grad (H the diagonal curvature)."""
+    for j in range(x.shape[0]):
+        for d in range(3):
+            vel[j, d] = x[j, d] - x_prev[j, d]
+            x_prev[j, d] = x[j, d]
+            x[j, d] += gamma * vel[j, d] - lam * grad[j, d] / hdiag[j]
+
+
+@numba.njit(cache=True)
+def project_links(x, links, target, eps, alpha):
+    """Link lengths into [(1 - eps) target, (1 + eps) target] (eps (L,) per link), both joints
+    moved along the link.
+
+    ``x := alpha x + (1 - alpha) proj(x)`` per link, in the links' order.  Returns the number of
+    links that were out of range.
+    """
+    moved = 0
+    for li in range(links.shape[0]):
+        i = links[li, 0]
+        j = links[li, 1]
+        d0 = x[j, 0] - x[i, 0]
+        d1 = x[j, 1] - x[i, 1]
+        d2 = x[j, 2] - x[i, 2]
+        length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        lo = (1.0 - eps[li]) * target[li]
+        hi = (1.0 + eps[li]) * target[li]
+        if length > hi:
+            goal = hi
+        elif length < lo:
+            goal = lo
+        else:
+            continue
+        moved += 1
+        if length < 1e-9:
+            d0, d1, d2, length = 0.0, -1e-9, 0.0, 1e-9
+        f = 0.5 * (1.0 - alpha) * (length - goal) / length
+        x[i, 0] += f * d0
+        x[i, 1] += f * d1
+        x[i, 2] += f * d2
+        x[j, 0] -= f * d0
+        x[j, 1] -= f * d1
+        x[j, 2] -= f * d2
+    return moved
+
+
+@numba.njit(cache=True)
+def _point(x, c, t, cap_idx, cap_w, tmp_idx, tmp_coef, out):
+    n = point_coefs(c, t, cap_idx, cap_w, tmp_idx, tmp_coef)
+    out[0] = 0.0
+    out[1] = 0.0
+    out[2] = 0.0
+    for m in range(n):
+        for d in range(3):
+            out[d] += tmp_coef[m] * x[tmp_idx[m], d]
+    return n
+
+
+@numba.njit(cache=True)
+def project_collisions(x, cap_idx, cap_w, radii, pairs, alpha, tmp_idx, tmp_coef, a, b):
+    """Push apart capsules (pairs sharing no joint) that intersect, along their closest points.
+
+    Each capsule's closest point moves half the penetration; the motion reaches its joints
+    with the least joint motion.  ``a``, ``b`` (C, 3) are scratch for the end points.
+    Returns the number of intersecting pairs found.
+    """
+    hit = 0
+    endpoints(x, cap_idx, cap_w, a, b)
+    for k in range(pairs.shape[0]):
+        ca = pairs[k, 0]
+        cb = pairs[k, 1]
+        s, t = segment_segment_scalar(a[ca, 0], a[ca, 1], a[ca, 2], b[ca, 0], b[ca, 1], b[ca, 2],
+                                      a[cb, 0], a[cb, 1], a[cb, 2], b[cb, 0], b[cb, 1], b[cb, 2])
+        d0 = (a[ca, 0] + s * (b[ca, 0] - a[ca, 0])) - (a[cb, 0] + t * (b[cb, 0] - a[cb, 0]))
+        d1 = (a[ca, 1] + s * (b[ca, 1] - a[ca, 1])) - (a[cb, 1] + t * (b[cb, 1] - a[cb, 1]))
+        d2 = (a[ca, 2] + s * (b[ca, 2] - a[ca, 2])) - (a[cb, 2] + t * (b[cb, 2] - a[cb, 2]))
+        rr = radii[ca] + radii[cb]
+        dsq = d0 * d0 + d1 * d1 + d2 * d2
+        if dsq >= rr * rr:
+            continue
+        dist = np.sqrt(dsq)
+        pen = rr - dist
+        hit += 1
+        if dist < 1e-9:
+            d0, d1, d2, dist = 0.0, 0.0, -1.0, 1.0
+        f = 0.5 * (1.0 - alpha) * pen / dist
+        n = point_coefs(ca, s, cap_idx, cap_w, tmp_idx, tmp_coef)
+        distribute(x, f * d0, f * d1, f * d2, tmp_idx, tmp_coef, n)
+        n = point_coefs(cb, t, cap_idx, cap_w, tmp_idx, tmp_coef)
+        distribute(x, -f * d0, -f * d1, -f * d2, tmp_idx, tmp_coef, n)
+        endpoints(x, cap_idx, cap_w, a, b)
+    return hit
+
+
+@numba.njit(cache=True)
+def project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
+                       tol_ds, alpha, tmp_idx, tmp_coef, p):
+    """Centre-line points projecting outside the silhouette move to the nearest inside pixel.
+
+    ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution; the (row, column) of the
+    nearest inside pixel there is ``table_ds[labels_ds[v, u]]``.  The point keeps its depth.
+    Points within ``tol_ds`` low-resolution pixels of the silhouette are left alone (masks are
+    uncertain by a pixel or two at their boundary).
+    Returns the number of points moved.
+    """
+    h = inside_ds.shape[0]
+    w = inside_ds.shape[1]
+    moved = 0
+    for s in range(samp_cap.shape[0]):
+        n = _point(x, samp_cap[s], samp_t[s], cap_idx, cap_w, tmp_idx, tmp_coef, p)
+        z = p[2]
+        if z < 0.05:
+            continue
+        u = fx * p[0] / z + cx
+        v = fy * p[1] / z + cy
+        ui = int(np.floor((u + 0.5) / ds))
+        vi = int(np.floor((v + 0.5) / ds))
+        inside_img = 0 <= ui < w and 0 <= vi < h
+        ui = min(max(ui, 0), w - 1)
+        vi = min(max(vi, 0), h - 1)
+        if inside_img and inside_ds[vi, ui]:
+            continue
+        lab = labels_ds[vi, ui]
+        nv = table_ds[lab, 0]
+        nu = table_ds[lab, 1]
+        if nv < 0:
+            continue
+        if inside_img and (nv - vi) ** 2 + (nu - ui) ** 2 <= tol_ds * tol_ds:
+            continue
+        # target: the centre of the nearest inside (low-resolution) pixel, at the point's depth;
+        # when the point's own low-resolution cell is the target, step to its centre only.
+        tu = (nu + 0.5) * ds - 0.5
+        tv = (nv + 0.5) * ds - 0.5
+        tx = (tu - cx) * z / fx
+        ty = (tv - cy) * z / fy
+        f = 1.0 - alpha
+        distribute(x, f * (tx - p[0]), f * (ty - p[1]), 0.0, tmp_idx, tmp_coef, n)
+        moved += 1
+    return moved
+
+
+@numba.njit(cache=True)
+def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, inside, depth_mm, fx, fy, cx, cy,
+                     tol0, tol2, max_push, alpha, tmp_idx, tmp_coef, p):
+    """Centre-line points inside the silhouette whose capsule surface lies in front of the
+    observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are pushed back along their camera ray until the
+    surface is at the observed depth (the axis one radius behind it).  A pixel whose depth lies
+    more than ``max_push`` metres behind the model is not trusted to be the person (a mask that
+    spills onto the background) and is skipped.  Returns points moved."""
+    h = inside.shape[0]
+    w = inside.shape[1]
+    moved = 0
+    for s in range(samp_cap.shape[0]):
+        c = samp_cap[s]
+        n = _point(x, c, samp_t[s], cap_idx, cap_w, tmp_idx, tmp_coef, p)
+        z = p[2]
+        if z < 0.05:
+            continue
+        ui = int(np.floor(fx * p[0] / z + cx + 0.5))
+        vi = int(np.floor(fy * p[1] / z + cy + 0.5))
+        if ui < 0 or ui >= w or vi < 0 or vi >= h:
+            continue
+        if not inside[vi, ui]:
+            continue
+        dobs = depth_mm[vi, ui] * 0.001
+        if dobs <= 0.0:
+            continue
+        r = radii[c]
+        tol = tol0 + tol2 * dobs * dobs
+        if z - r >= dobs - tol or dobs - (z - r) > max_push:
+            continue
+        f = (1.0 - alpha) * ((dobs + r - tol) / z - 1.0)
+        distribute(x, f * p[0], f * p[1], f * p[2], tmp_idx, tmp_coef, n)
+        moved += 1
+    return moved
+
+
+@numba.njit(cache=True)
+def prior_energy(x, x_prior):
+    e = 0.0
+    for j in range(x.shape[0]):
+        for d in range(3):
+            e += (x[j, d] - x_prior[j, d]) ** 2
+    return e
+
+
+@numba.njit(cache=True)
+def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_target, link_eps,
+             pairs, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, inside, depth_mm, fx, fy, cx, cy,
+             n_iter, lam, gamma, alpha, tau, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
+             do_links, do_collision, do_silhouette, do_zsurface, work):
+    """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
+    gradient step, cyclic projection; then the final correspondences.
+
+    ``x`` (J, 3) is the start (moved in place to the result); ``work`` is the tuple of scratch
+    arrays of :func:`make_work`.  Returns the final energy E = -G without log P(m)
+    (w_data * robust sum of squares + w_prior |x - x_prior|^2).
+    """
+    a, b, corr_cap, corr_t, corr_sdf, grad, hdiag, x_prev, vel, tmp_idx, tmp_coef, p0, p1, p2, p3 = work
+    for j in range(x.shape[0]):
+        for d in range(3):
+            x_prev[j, d] = x[j, d]
+    for it in range(n_iter):
+        endpoints(x, cap_idx, cap_w, a, b)
+        correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf)
+        gradient(pts, a, b, cap_idx, cap_w, corr_cap, corr_t, corr_sdf, x, x_prior, w_data, w_prior,
+                 grad, hdiag, tmp_idx, tmp_coef)
+        momentum_step(x, x_prev, grad, hdiag, lam, gamma, vel)
+        if do_links:
+            project_links(x, links, link_target, link_eps, alpha)
+        if do_collision:
+            project_collisions(x, cap_idx, cap_w, coll_radii, pairs, alpha, tmp_idx, tmp_coef, a, b)
+        if do_silhouette:
+            project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
+                               sil_tol, alpha, tmp_idx, tmp_coef, p0)
+        if do_zsurface:
+            project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, inside, depth_mm, fx, fy, cx, cy,
+                             z_tol, z_tol2, z_max, alpha, tmp_idx, tmp_coef, p0)
+    endpoints(x, cap_idx, cap_w, a, b)
+    e = correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf)
+    return w_data * e + w_prior * prior_energy(x, x_prior)
+
+
+def make_work(n_joints: int, n_caps: int, n_points: int):
+    """Scratch arrays for :func:`optimize` (allocated once per tracker, grown when needed)."""
+    return (
+        np.zeros((n_caps, 3)),
+        np.zeros((n_caps, 3)),
+        np.zeros(n_points, np.int64),
+        np.zeros(n_points),
+        np.zeros(n_points),
+        np.zeros((n_joints, 3)),
+        np.zeros(n_joints),
+        np.zeros((n_joints, 3)),
+        np.zeros((n_joints, 3)),
+        np.zeros(6, np.int64),
+        np.zeros(6),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+    )

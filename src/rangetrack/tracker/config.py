@@ -1,0 +1,114 @@
+"""The tracker's configuration: every parameter with its meaning, unit and default."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from typing import Literal
+
+Variant = Literal["full", "aicp"]
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Parameters of the ray-constrained articulated ICP tracker (section 4 of the paper).
+
+    Use :meth:`preset` for the two variants of the paper and :meth:`with_` to change fields.
+    """
+
+    # --- switches (the ablation of section 5.3) ---
+    zsurface: bool = True
+    """Z-surface constraint: model points inside the silhouette may not lie in front of the
+    observed depth (free space)."""
+    silhouette: bool = True
+    """Silhouette constraint: model centre-line points must project inside the foreground."""
+    jumps: bool = True
+    """Jump proposals: evaluate one partial pose from the library each frame besides m = 0."""
+    self_collision: bool = True
+    """Capsules sharing no joint may not intersect."""
+
+    # --- data ---
+    max_points: int = 400
+    """Upper bound on the foreground points used per frame (grid subsampling, deterministic)."""
+    min_points: int = 40
+    """A frame with fewer foreground pixels than this has no person: the track is lost."""
+    silhouette_max_width: int = 160
+    """The silhouette distance transform is computed at the largest integer downsampling of the
+    image that is at most this many pixels wide (pixels)."""
+
+    # --- objective G(x, c), eq. (3) ---
+    sigma_data: float = 0.02
+    """Standard deviation of the ICP likelihood (metres): data weight 1 / (2 sigma_data^2) per
+    point."""
+    sigma_motion: float = 0.15
+    """Standard deviation of the smooth-motion prior per joint coordinate between frames
+    (metres): prior weight 1 / sigma_motion^2."""
+    outlier_distance: float = 0.10
+    """Points farther than this from every capsule surface are dropped as outliers (metres); the
+    heavy tail of the likelihood."""
+    jump_probability: float = 0.02
+    """P(m > 0), spread uniformly over the library; P(0) = 1 - jump_probability."""
+
+    # --- optimisation, section 4.1 ---
+    iterations: int = 10
+    """Iterations of the 3-step loop per frame for m = 0."""
+    proposal_iterations: int = 5
+    """Iterations for the scheduled jump proposal (started from the m = 0 result with the jump
+    applied)."""
+    init_iterations: int = 40
+    """Iterations when (re-)acquiring the person from the reset pose."""
+    step_size: float = 0.7
+    """lambda: gradient step, as a fraction of the diagonal Gauss-Newton step per joint."""
+    momentum: float = 0.3
+    """gamma: momentum of the gradient ascent."""
+    relaxation: float = 0.0
+    """alpha of the cyclic projection x := alpha x + (1 - alpha) proj(x) (0 = full projection)."""
+
+    # --- constraints ---
+    link_tolerance: float = 0.12
+    """epsilon: links may deviate from h times their reference length by this fraction."""
+    collision_radius_factor: float = 0.8
+    """Radii used for the self-collision test, as a fraction of the model radii (soft tissue
+    deforms; the reference radii are generous)."""
+    zsurface_tolerance: float = 0.02
+    """How far a capsule surface may lie in front of the observed depth d before it is pushed
+    back, constant part (metres; model error): the tolerance is this plus
+    ``zsurface_tolerance_z2 * d^2``."""
+    zsurface_tolerance_z2: float = 0.003
+    """Depth-dependent part of the Z-surface tolerance (1/metre): range sensors' noise grows with
+    the square of the distance."""
+    zsurface_max_push: float = 0.3
+    """A pixel whose depth lies farther than this behind the model's surface is not trusted to
+    show the person (masks spill onto the background at their edges) and does not push (metres)."""
+
+    silhouette_tolerance: float = 1.5
+    """Centre-line points this close to the silhouette (full-resolution pixels) count as inside:
+    foreground masks are uncertain by a pixel or two at their boundary."""
+
+    # --- scale h ---
+    scale_min: float = 0.7
+    """Lower bound of the body scale h (reference height 1.70 m)."""
+    scale_max: float = 1.25
+    """Upper bound of the body scale h."""
+    scale_rate: float = 0.02
+    """Per-frame rate of the slow update of h towards the scale of the fitted link lengths."""
+
+    timing: bool = False
+    """Measure every stage (slower: the stages run as separate kernel calls)."""
+
+    @classmethod
+    def preset(cls, name: Variant) -> "TrackerConfig":
+        """``"full"``: everything on; ``"aicp"``: the paper's articulated-ICP baseline (free-space
+        constraints, i.e. Z-surface and silhouette, and jump proposals off)."""
+        if name == "full":
+            return cls()
+        if name == "aicp":
+            return cls(zsurface=False, silhouette=False, jumps=False)
+        raise ValueError(f"unknown tracker variant {name!r}, expected 'full' or 'aicp'")
+
+    def with_(self, **changes) -> "TrackerConfig":
+        """A copy with some fields changed."""
+        names = {f.name for f in fields(self)}
+        for key in changes:
+            if key not in names:
+                raise ValueError(f"TrackerConfig has no field {key!r}")
+        return replace(self, **changes)

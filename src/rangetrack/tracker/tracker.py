@@ -1,0 +1,351 @@
+"""The tracker: a small state machine, one depth frame in, one pose out."""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from time import perf_counter
+
+import numpy as np
+
+from ..body import arm_proposal, default_body_model, reset_pose
+from ..body.model import BodyModel
+from ..camera import Intrinsics
+from ..errors import InputError
+from ..io import Sequence, Track
+from ..joints import JOINT_INDEX, N_JOINTS
+from . import _kernels as K
+from .config import TrackerConfig
+from .preprocess import FrameData, preprocess
+
+#: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
+#: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data.
+N_PROPOSALS = 7
+#: Proposal number of a body-part detection update.
+DETECTION_PROPOSAL = 8
+
+STAGES = ("preprocess", "correspondence", "gradient", "links", "collision", "silhouette", "zsurface", "proposals")
+
+#: Children of each joint along the kinematic chains (a detection moves a joint and these).
+_CHAIN = {
+    "left_shoulder": ("left_elbow", "left_hand"),
+    "left_elbow": ("left_hand",),
+    "right_shoulder": ("right_elbow", "right_hand"),
+    "right_elbow": ("right_hand",),
+    "left_hip": ("left_knee", "left_foot"),
+    "left_knee": ("left_foot",),
+    "right_hip": ("right_knee", "right_foot"),
+    "right_knee": ("right_foot",),
+}
+
+
+@dataclass
+class Pose:
+    """The tracker's estimate for one frame.
+
+    Attributes
+    ----------
+    joints : ndarray (15, 3) float64, canonical joints, camera frame, metres
+    model_joints : ndarray (J, 3) float64, the full internal state
+        (:data:`rangetrack.body.MODEL_JOINT_NAMES`: the canonical joints and the toe tips)
+    scale : float, the body scale h
+    proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections)
+    objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
+    lost : bool, no foreground: the pose was held from the previous frame
+    timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
+        otherwise ``preprocess`` and ``optimize``)
+    """
+
+    joints: np.ndarray
+    model_joints: np.ndarray
+    scale: float
+    proposal: int
+    objective: float
+    lost: bool
+    timings: dict = field(default_factory=dict)
+
+
+def _as_detections(detections) -> np.ndarray:
+    d = np.asarray(detections, dtype=np.float64)
+    if d.ndim != 2 or d.shape[1] != 5:
+        raise InputError("detections", f"shape {d.shape}, expected (n, 5) rows of (joint, x, y, z, confidence)")
+    if d.size and ((d[:, 0] < 0).any() or (d[:, 0] >= N_JOINTS).any() or not np.isfinite(d).all()):
+        raise InputError("detections", f"joint index outside 0..{N_JOINTS - 1} or non-finite values")
+    return d
+
+
+class Tracker:
+    """Ray-constrained articulated ICP (Ganapathi et al. 2012, sections 3-4).
+
+    Parameters
+    ----------
+    config : TrackerConfig
+    intrinsics : Intrinsics of the depth images
+    body : BodyModel, default the prototypical body of :func:`rangetrack.body.default_body_model`
+
+    Examples
+    --------
+    >>> tracker = Tracker(TrackerConfig.preset("full"), intrinsics)  # doctest: +SKIP
+    >>> pose = tracker.step(depth_mm, mask)                            # doctest: +SKIP
+    """
+
+    def __init__(self, config: TrackerConfig, intrinsics: Intrinsics, body: BodyModel | None = None):
+        self.config = config
+        self.intrinsics = Intrinsics(*intrinsics)
+        self.body = body or default_body_model()
+        b = self.body
+        self._cap_idx = np.ascontiguousarray(b.cap_idx)
+        self._cap_w = np.ascontiguousarray(b.cap_w)
+        self._links = np.ascontiguousarray(b.links)
+        self._link_eps = np.ascontiguousarray(b.link_tol * config.link_tolerance)
+        self._pairs = np.ascontiguousarray(b.collision_pairs)
+        self._samp_cap = np.ascontiguousarray(b.samples_cap)
+        self._samp_t = np.ascontiguousarray(b.samples_t)
+        self._work = K.make_work(b.n_joints, len(b.cap_r), max(1, config.max_points))
+        self._w_data = 1.0 / (2.0 * config.sigma_data ** 2)
+        self._w_prior = 1.0 / config.sigma_motion ** 2
+        self._logp0 = math.log(1.0 - config.jump_probability)
+        self._logpm = math.log(config.jump_probability / N_PROPOSALS)
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget the person: the next frame with foreground re-initialises from the reset pose."""
+        self._x: np.ndarray | None = None
+        self._scale: float | None = None
+        self._lost = True
+        self._frame = 0
+
+    @property
+    def scale(self) -> float | None:
+        return self._scale
+
+    # ------------------------------------------------------------------ optimisation
+    def _optimize(self, x0: np.ndarray, x_prior: np.ndarray, fd: FrameData, scale: float, n_iter: int,
+                  timings: dict | None) -> tuple[np.ndarray, float]:
+        """Run the 3-step loop from ``x0``; return the pose and its energy (-G without log P(m))."""
+        c = self.config
+        k = self.intrinsics
+        radii = self.body.cap_r * scale
+        coll = radii * c.collision_radius_factor
+        target = self.body.link_len * scale
+        x = np.array(x0, dtype=np.float64)
+        xp = np.ascontiguousarray(x_prior, dtype=np.float64)
+        if timings is None:
+            e = K.optimize(
+                x, xp, fd.points, self._cap_idx, self._cap_w, radii, coll, self._links, target,
+                self._link_eps, self._pairs, self._samp_cap, self._samp_t, fd.inside_ds, fd.labels_ds, fd.table_ds,
+                fd.ds, fd.inside, fd.depth_mm, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
+                c.relaxation, c.outlier_distance, self._w_data, self._w_prior, c.zsurface_tolerance,
+                c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
+                True, c.self_collision, c.silhouette, c.zsurface, self._work,
+            )
+            return x, float(e)
+        return x, self._optimize_timed(x, xp, fd, radii, coll, target, n_iter, timings)
+
+    def _optimize_timed(self, x, xp, fd, radii, coll, target, n_iter, timings) -> float:
+        """The same loop as :func:`_kernels.optimize`, stage by stage, timing each stage."""
+        c = self.config
+        k = self.intrinsics
+        a, b, cc, ct, cs, grad, hdiag, x_prev, vel, ti, tc, p0, p1, p2, p3 = self._work
+        x_prev[:] = x
+        pts = fd.points
+
+        def tick(name, t0):
+            t1 = perf_counter()
+            timings[name] = timings.get(name, 0.0) + (t1 - t0)
+            return t1
+
+        t = perf_counter()
+        for _ in range(n_iter):
+            K.endpoints(x, self._cap_idx, self._cap_w, a, b)
+            K.correspond(pts, a, b, radii, c.outlier_distance, cc, ct, cs)
+            t = tick("correspondence", t)
+            K.gradient(pts, a, b, self._cap_idx, self._cap_w, cc, ct, cs, x, xp, self._w_data, self._w_prior,
+                       grad, hdiag, ti, tc)
+            K.momentum_step(x, x_prev, grad, hdiag, c.step_size, c.momentum, vel)
+            t = tick("gradient", t)
+            K.project_links(x, self._links, target, self._link_eps, c.relaxation)
+            t = tick("links", t)
+            if c.self_collision:
+                K.project_collisions(x, self._cap_idx, self._cap_w, coll, self._pairs, c.relaxation, ti, tc, a, b)
+                t = tick("collision", t)
+            if c.silhouette:
+                K.project_silhouette(x, self._cap_idx, self._cap_w, self._samp_cap, self._samp_t, fd.inside_ds,
+                                     fd.labels_ds, fd.table_ds, fd.ds, k.fx, k.fy, k.cx, k.cy,
+                                     c.silhouette_tolerance / fd.ds, c.relaxation, ti, tc, p0)
+                t = tick("silhouette", t)
+            if c.zsurface:
+                K.project_zsurface(x, self._cap_idx, self._cap_w, radii, self._samp_cap, self._samp_t, fd.inside,
+                                   fd.depth_mm, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance, c.zsurface_tolerance_z2,
+                                   c.zsurface_max_push, c.relaxation,
+                                   ti, tc, p0)
+                t = tick("zsurface", t)
+        K.endpoints(x, self._cap_idx, self._cap_w, a, b)
+        e = K.correspond(pts, a, b, radii, c.outlier_distance, cc, ct, cs)
+        tick("correspondence", t)
+        return float(self._w_data * e + self._w_prior * K.prior_energy(x, xp))
+
+    # ------------------------------------------------------------------ proposals
+    @staticmethod
+    def _robust_centroid(points: np.ndarray) -> np.ndarray:
+        """Centroid of the points near the median depth (masks spill onto the background)."""
+        z = np.median(points[:, 2])
+        near = points[np.abs(points[:, 2] - z) < 0.5]
+        return near.mean(axis=0) if len(near) else points.mean(axis=0)
+
+    def _reset_on(self, fd: FrameData, scale: float) -> np.ndarray:
+        return reset_pose(self.body, self._robust_centroid(fd.points), scale)
+
+    def _jump(self, m: int, x: np.ndarray, fd: FrameData, scale: float) -> np.ndarray:
+        if m <= 6:
+            side = "left" if m <= 3 else "right"
+            return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
+        return self._reset_on(fd, scale)
+
+    @staticmethod
+    def _apply_detections(x: np.ndarray, det: np.ndarray) -> np.ndarray:
+        out = x.copy()
+        names = list(JOINT_INDEX)
+        for row in det:
+            j = int(row[0])
+            delta = row[1:4] - out[j]
+            out[j] += delta
+            for child in _CHAIN.get(names[j], ()):
+                out[JOINT_INDEX[child]] += delta
+        return out
+
+    def _initial_scale(self, fd: FrameData) -> float:
+        c = self.config
+        z = float(np.median(fd.points[:, 2]))
+        height_m = (fd.rows[1] - fd.rows[0] + 1) * z / self.intrinsics.fy
+        return float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
+
+    def _update_scale(self, x: np.ndarray) -> None:
+        c = self.config
+        lengths = np.linalg.norm(x[self._links[:, 0]] - x[self._links[:, 1]], axis=1)
+        ratio = float(np.median(lengths / self.body.link_len))
+        s = self._scale + c.scale_rate * (ratio - self._scale)
+        self._scale = float(np.clip(s, c.scale_min, c.scale_max))
+
+    # ------------------------------------------------------------------ the step
+    def step(self, depth_mm: np.ndarray, mask: np.ndarray, detections=None) -> Pose:
+        """Track one frame.
+
+        Parameters
+        ----------
+        depth_mm : ndarray (H, W) uint16, depth in millimetres, 0 = no measurement
+        mask : ndarray (H, W) bool, True on the person
+        detections : array-like (n, 5) or None
+            Body-part detections, rows (joint index, x, y, z, confidence), camera frame,
+            metres.  They move the detected joints (and the joints below them in the chain) and
+            are evaluated as one more proposal with log P(m) = log(jump_probability * mean
+            confidence); the objective accepts or rejects them.
+
+        Returns
+        -------
+        Pose
+        """
+        c = self.config
+        timing = c.timing
+        timings: dict = {}
+        t0 = perf_counter()
+        depth_mm = np.ascontiguousarray(depth_mm, dtype=np.uint16)
+        mask = np.ascontiguousarray(mask, dtype=bool)
+        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette)
+        t1 = perf_counter()
+        timings["preprocess"] = t1 - t0
+        stage = timings if timing else None
+        self._frame += 1
+        if fd.n_foreground < c.min_points:
+            self._lost = True
+            held = self._x if self._x is not None else np.full((self.body.n_joints, 3), np.nan)
+            return Pose(held[:N_JOINTS].copy(), held.copy(), self._scale or float("nan"), 0, float("nan"), True, timings)
+
+        if self._x is None or self._lost:
+            if self._scale is None:
+                self._scale = self._initial_scale(fd)
+            x0 = self._reset_on(fd, self._scale)
+            x, e = self._optimize(x0, x0, fd, self._scale, c.init_iterations, stage)
+            best_x, best_g, best_m = x, -e + self._logp0, 0
+            self._lost = False
+        else:
+            prev = self._x
+            x, e = self._optimize(prev, prev, fd, self._scale, c.iterations, stage)
+            best_x, best_g, best_m = x, -e + self._logp0, 0
+            tp = perf_counter()
+            candidates = []
+            if c.jumps:
+                m = 1 + (self._frame % N_PROPOSALS)
+                candidates.append((m, self._jump(m, x, fd, self._scale), self._jump(m, prev, fd, self._scale),
+                                   self._logpm))
+            if detections is not None:
+                det = _as_detections(detections)
+                if det.size:
+                    conf = float(np.clip(det[:, 4].mean(), 1e-6, 1.0))
+                    candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, det),
+                                       self._apply_detections(prev, det), math.log(c.jump_probability * conf)))
+            for m, start, prior, logp in candidates:
+                xm, em = self._optimize(start, prior, fd, self._scale, c.proposal_iterations, None)
+                g = -em + logp
+                if g > best_g:
+                    best_x, best_g, best_m = xm, g, m
+            if candidates:
+                timings["proposals"] = perf_counter() - tp
+        self._x = best_x
+        self._update_scale(best_x)
+        if not timing:
+            timings["optimize"] = perf_counter() - t1 - timings.get("proposals", 0.0)
+        return Pose(best_x[:N_JOINTS].copy(), best_x.copy(), self._scale, best_m, float(best_g), False, timings)
+
+
+def _segmenter_for(sequence: Sequence):
+    try:
+        from ..segmentation import Segmenter  # noqa: PLC0415 - optional, built by another part
+    except ImportError:
+        raise InputError(sequence.name, "mask missing and automatic segmentation unavailable") from None
+    return Segmenter(sequence.intrinsics, (sequence.height, sequence.width))
+
+
+def track_sequence(sequence: Sequence, config: TrackerConfig, progress: bool = False,
+                   tracker: Tracker | None = None, poses: list | None = None) -> Track:
+    """Track a whole sequence.
+
+    Parameters
+    ----------
+    sequence : Sequence (frames without a mask are segmented automatically, if available)
+    config : TrackerConfig
+    progress : bool, show a progress bar on stderr
+    tracker : Tracker, optional, an existing tracker to use (it is not reset)
+    poses : list, optional, receives every :class:`Pose` (with its timings)
+
+    Returns
+    -------
+    Track
+    """
+    from tqdm import tqdm  # noqa: PLC0415 - only for the progress bar
+
+    tracker = tracker or Tracker(config, sequence.intrinsics)
+    seg = None
+    joints, model, scale, prop, obj = [], [], [], [], []
+    frames = tqdm(sequence, total=len(sequence), desc=f"track {sequence.name}", unit="frame",
+                  file=sys.stderr, disable=not progress, leave=False)
+    last = None
+    for frame in frames:
+        mask = frame.mask
+        if mask is None:
+            if seg is None:
+                seg = _segmenter_for(sequence)
+            mask = seg(frame.depth_mm, near_joints=last)
+        pose = tracker.step(frame.depth_mm, mask)
+        if not pose.lost:
+            last = pose.joints
+        joints.append(pose.joints)
+        model.append(pose.model_joints)
+        scale.append(pose.scale)
+        prop.append(pose.proposal)
+        obj.append(pose.objective)
+        if poses is not None:
+            poses.append(pose)
+    return Track.from_frames(joints, scale, prop, obj, model_joints=model)

@@ -1,0 +1,101 @@
+"""A tiny exact ray caster of the capsule body, for tests that must not depend on the synth."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rangetrack.body import default_body_model
+from rangetrack.camera import Intrinsics
+
+
+def _ray_sphere(d, c, r):
+    # rays x = s d (d with z = 1, so s is the depth); smallest s with |s d - c| = r
+    dd = (d * d).sum(-1)
+    dc = d @ c
+    disc = dc * dc - dd * (c @ c - r * r)
+    s = (dc - np.sqrt(np.maximum(disc, 0.0))) / dd
+    return np.where(disc >= 0.0, s, np.inf)
+
+
+def _ray_cylinder(d, a, b, r):
+    axis = b - a
+    length = np.linalg.norm(axis)
+    if length < 1e-9:
+        return np.full(d.shape[0], np.inf)
+    w = axis / length
+    dp = d - np.outer(d @ w, w)
+    ap = -a - (-a @ w) * w
+    qa = (dp * dp).sum(-1)
+    qb = 2.0 * (dp @ ap)
+    qc = ap @ ap - r * r
+    disc = qb * qb - 4 * qa * qc
+    s = (-qb - np.sqrt(np.maximum(disc, 0.0))) / (2 * np.maximum(qa, 1e-12))
+    h = s * (d @ w) - a @ w
+    ok = (disc >= 0.0) & (h >= 0.0) & (h <= length)
+    return np.where(ok, s, np.inf)
+
+
+def render_pose(joints: np.ndarray, intrinsics: Intrinsics, shape: tuple[int, int], scale: float = 1.0):
+    """Depth (mm, uint16) and mask of the capsule body at ``joints`` (camera frame, metres)."""
+    body = default_body_model()
+    h, w = shape
+    v, u = np.mgrid[0:h, 0:w]
+    d = np.stack([(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy, np.ones_like(u, float)], -1)
+    d = d.reshape(-1, 3)
+    pa, pb = body.endpoints(joints)
+    best = np.full(d.shape[0], np.inf)
+    for c in range(len(body.cap_r)):
+        r = body.cap_r[c] * scale
+        best = np.minimum(best, _ray_sphere(d, pa[c], r))
+        best = np.minimum(best, _ray_sphere(d, pb[c], r))
+        best = np.minimum(best, _ray_cylinder(d, pa[c], pb[c], r))
+    mask = np.isfinite(best).reshape(h, w)
+    depth = np.where(mask, np.round(best.reshape(h, w) * 1000.0), 0).astype(np.uint16)
+    return depth, mask
+
+
+def arm_motion_sequence(frames: int = 16, shape=(120, 160), arm_forward: bool = False, gap: tuple[int, int] | None = None):
+    """The reset body at 3 m, its right arm swinging (sideways, or forward in front of the chest).
+
+    ``gap`` = (a, b): frames a..b-1 have no foreground (the person left the view).
+    Returns an ArraySequence with depth, mask and ground-truth joints.
+    """
+    from rangetrack.body import MODEL_JOINT_NAMES as MJ
+    from rangetrack.io import ArraySequence
+
+    body = default_body_model()
+    h, w = shape
+    intr = Intrinsics(w * 0.9, w * 0.9, w / 2 - 0.5, h / 2 - 0.5)
+    base = reset_pose_at(body, 3.2)
+    sh, el, ha = MJ.index("right_shoulder"), MJ.index("right_elbow"), MJ.index("right_hand")
+    upper = np.linalg.norm(base[el] - base[sh])
+    fore = np.linalg.norm(base[ha] - base[el])
+    depth, masks, joints = [], [], []
+    for t in range(frames):
+        x = base.copy()
+        a = np.deg2rad(20 + 70 * t / max(frames - 1, 1))
+        if arm_forward:
+            # upper arm down and forward, forearm across the chest, in front of the body
+            s = t / max(frames - 1, 1)
+            d1 = np.array([0.0, np.cos(a), -np.sin(a)])
+            x[el] = x[sh] + upper * d1
+            d2 = (1 - s) * np.array([0.0, 1.0, -0.3]) + s * np.array([0.9, -0.1, -0.35])
+            x[ha] = x[el] + fore * d2 / np.linalg.norm(d2)
+        else:
+            d1 = np.array([-np.sin(a), np.cos(a), 0.0])
+            x[el] = x[sh] + upper * d1
+            x[ha] = x[el] + fore * d1
+        dm, m = render_pose(x, intr, shape)
+        if gap is not None and gap[0] <= t < gap[1]:
+            dm = np.zeros_like(dm)
+            m = np.zeros_like(m)
+        depth.append(dm)
+        masks.append(m)
+        joints.append(x[:15])
+    return ArraySequence(np.stack(depth), intr, mask=np.stack(masks), joints=np.stack(joints), name="arm")
+
+
+def reset_pose_at(body, z: float):
+    from rangetrack.body import reset_pose
+
+    return reset_pose(body, np.array([0.0, 0.05, z]), 1.0)

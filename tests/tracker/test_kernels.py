@@ -1,0 +1,196 @@
+"""The tracker's kernels: gradient vs finite differences, each projection's constraint."""
+
+import numpy as np
+import pytest
+
+from rangetrack.body import default_body_model, reset_pose
+from rangetrack.body._kernels import capsule_capsule_distance
+from rangetrack.camera import Intrinsics
+from rangetrack.tracker import _kernels as K
+from rangetrack.tracker.preprocess import nearest_inside
+
+from .render import render_pose
+
+BODY = default_body_model()
+KI = Intrinsics(240.0, 240.0, 79.5, 59.5)
+SHAPE = (120, 160)
+
+
+def _arrays():
+    return (np.ascontiguousarray(BODY.cap_idx), np.ascontiguousarray(BODY.cap_w), np.zeros(6, np.int64), np.zeros(6))
+
+
+def _pose(scale=1.0):
+    return reset_pose(BODY, np.array([0.0, 0.0, 4.0]), scale)
+
+
+def _energy(x, pts, xp, w_data, w_prior, tau, corr):
+    """Data energy with the correspondences (capsule, t) held fixed, in plain NumPy."""
+    pa, pb = BODY.endpoints(x)
+    cap, t = corr
+    e = w_prior * ((x - xp) ** 2).sum()
+    for i in range(len(pts)):
+        if cap[i] < 0:
+            continue
+        q = pa[cap[i]] + t[i] * (pb[cap[i]] - pa[cap[i]])
+        e += w_data * (np.linalg.norm(pts[i] - q) - BODY.cap_r[cap[i]]) ** 2
+    return e
+
+
+def test_gradient_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    cap_idx, cap_w, ti, tc = _arrays()
+    x = _pose()
+    xp = x + rng.normal(scale=0.02, size=x.shape)
+    pa, pb = BODY.endpoints(x)
+    pts = (0.5 * (pa + pb))[rng.integers(0, len(pa), 60)] + rng.normal(scale=0.08, size=(60, 3))
+    n = len(pts)
+    cc, ct, cs = np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
+    K.correspond(pts, pa, pb, BODY.cap_r, 1.0, cc, ct, cs)
+    grad, h = np.zeros_like(x), np.zeros(len(x))
+    K.gradient(pts, pa, pb, cap_idx, cap_w, cc, ct, cs, x, xp, 10.0, 3.0, grad, h, ti, tc)
+    num = np.zeros_like(x)
+    for j in range(x.shape[0]):
+        for d in range(3):
+            e = np.zeros_like(x)
+            e[j, d] = 1e-6
+            num[j, d] = (_energy(x + e, pts, xp, 10.0, 3.0, 1.0, (cc, ct)) - _energy(x - e, pts, xp, 10.0, 3.0, 1.0, (cc, ct))) / 2e-6
+    assert np.allclose(grad, num, rtol=1e-4, atol=1e-5)
+    # the diagonal majorises the curvature: a full step never increases a quadratic
+    assert (h > 0).all()
+
+
+def test_correspondences_are_the_closest_surface_and_drop_outliers():
+    rng = np.random.default_rng(1)
+    x = _pose()
+    pa, pb = BODY.endpoints(x)
+    pts = x[rng.integers(0, len(x), 40)] + rng.normal(scale=0.1, size=(40, 3))
+    pts[0] = [5.0, 5.0, 5.0]
+    n = len(pts)
+    cc, ct, cs = np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
+    K.correspond(pts, pa, pb, BODY.cap_r, 0.3, cc, ct, cs)
+    assert cc[0] == -1
+    for i in range(1, n):
+        t = np.linspace(0, 1, 500)[:, None]
+        d = [np.min(np.linalg.norm(pa[c] + t * (pb[c] - pa[c]) - pts[i], axis=1)) - BODY.cap_r[c] for c in range(len(pa))]
+        if abs(min(d)) < 0.3:
+            assert cs[i] == pytest.approx(min(d), abs=1e-3)
+
+
+def test_link_projection_satisfies_and_leaves_feasible_alone():
+    rng = np.random.default_rng(2)
+    x = _pose()
+    target = BODY.link_len.copy()
+    eps = np.full(len(target), 0.05)
+    before = x.copy()
+    assert K.project_links(x, BODY.links, target * np.linalg.norm(x[BODY.links[:, 0]] - x[BODY.links[:, 1]], axis=1) / target, eps, 0.0) == 0
+    assert np.array_equal(x, before)
+    y = x + rng.normal(scale=0.1, size=x.shape)
+    for _ in range(200):
+        K.project_links(y, BODY.links, target, eps, 0.0)
+    length = np.linalg.norm(y[BODY.links[:, 0]] - y[BODY.links[:, 1]], axis=1)
+    assert np.all(length <= target * 1.05 + 1e-6) and np.all(length >= target * 0.95 - 1e-6)
+    # a single link is met in one step
+    z = x.copy()
+    one = BODY.links[:1]
+    K.project_links(z, one, np.array([0.5]), np.array([0.0]), 0.0)
+    assert np.linalg.norm(z[one[0, 0]] - z[one[0, 1]]) == pytest.approx(0.5)
+
+
+def test_collision_projection_separates_and_leaves_separate_alone():
+    cap_idx, cap_w, ti, tc = _arrays()
+    x = _pose()
+    a, b = np.zeros((len(BODY.cap_r), 3)), np.zeros((len(BODY.cap_r), 3))
+    before = x.copy()
+    assert K.project_collisions(x, cap_idx, cap_w, BODY.cap_r, BODY.collision_pairs, 0.0, ti, tc, a, b) == 0
+    assert np.array_equal(x, before)
+    # fold the left forearm into the chest
+    names = BODY.cap_names
+    chest, fore = names.index("chest"), names.index("left_forearm")
+    from rangetrack.body import MODEL_JOINT_NAMES as MJ
+    x[MJ.index("left_elbow")] = x[MJ.index("torso")] + [0.05, -0.1, 0.0]
+    x[MJ.index("left_hand")] = x[MJ.index("torso")] + [-0.15, -0.15, 0.0]
+    pair = np.array([[chest, fore]])
+    pa, pb = BODY.endpoints(x)
+    assert capsule_capsule_distance(pa[chest], pb[chest], BODY.cap_r[chest], pa[fore], pb[fore], BODY.cap_r[fore])[0] < -0.05
+    for _ in range(20):
+        K.project_collisions(x, cap_idx, cap_w, BODY.cap_r, pair, 0.0, ti, tc, a, b)
+    pa, pb = BODY.endpoints(x)
+    d, _, _ = capsule_capsule_distance(pa[chest], pb[chest], BODY.cap_r[chest], pa[fore], pb[fore], BODY.cap_r[fore])
+    assert d > -1e-3
+
+
+def _frame(x):
+    depth, mask = render_pose(x, KI, SHAPE)
+    inside = mask.astype(np.uint8)
+    labels, table = nearest_inside(inside)
+    return depth, inside, labels, table
+
+
+def _sample_points(x):
+    pa, pb = BODY.endpoints(x)
+    t = BODY.samples_t[:, None]
+    return (1 - t) * pa[BODY.samples_cap] + t * pb[BODY.samples_cap]
+
+
+def test_silhouette_projection_brings_points_inside_and_leaves_inside_alone():
+    cap_idx, cap_w, ti, tc = _arrays()
+    x = _pose()
+    depth, inside, labels, table = _frame(x)
+    p = np.zeros(3)
+    y = x.copy()
+    args = (BODY.samples_cap, BODY.samples_t, inside, labels, table, 1, KI.fx, KI.fy, KI.cx, KI.cy)
+    assert K.project_silhouette(y, cap_idx, cap_w, *args, 1.0, 0.0, ti, tc, p) == 0
+    assert np.array_equal(x, y)
+    # shift the pose sideways by 0.3 m: centre-line points leave the silhouette
+    y[:, 0] += 0.3
+    for _ in range(30):
+        K.project_silhouette(y, cap_idx, cap_w, *args, 0.0, 0.0, ti, tc, p)
+    uv = _sample_points(y)
+    u = np.floor(KI.fx * uv[:, 0] / uv[:, 2] + KI.cx + 0.5).astype(int)
+    v = np.floor(KI.fy * uv[:, 1] / uv[:, 2] + KI.cy + 0.5).astype(int)
+    ok = (u >= 0) & (u < SHAPE[1]) & (v >= 0) & (v < SHAPE[0])
+    assert ok.all()
+    near = table[labels[v, u]]
+    gap = np.hypot(near[:, 0] - v, near[:, 1] - u)
+    # cyclic projection over points that share joints converges to within a few pixels
+    assert inside[v, u].mean() > 0.85 and gap.max() <= 3.0  # from up to 18 px
+    assert np.allclose(y[:, 2], x[:, 2])  # the depth is kept
+
+
+def test_zsurface_projection_pushes_behind_and_leaves_feasible_alone():
+    cap_idx, cap_w, ti, tc = _arrays()
+    x = _pose()
+    depth, inside, labels, table = _frame(x)
+    p = np.zeros(3)
+    y = x.copy()
+    args = (BODY.samples_cap, BODY.samples_t, inside, depth, KI.fx, KI.fy, KI.cx, KI.cy)
+    assert K.project_zsurface(y, cap_idx, cap_w, BODY.cap_r, *args, 0.01, 0.0, 1.0, 0.0, ti, tc, p) == 0
+    assert np.array_equal(x, y)
+    y[:, 2] -= 0.2  # the whole body in front of what the camera saw
+    for _ in range(10):
+        K.project_zsurface(y, cap_idx, cap_w, BODY.cap_r, *args, 0.01, 0.0, 1.0, 0.0, ti, tc, p)
+    pts = _sample_points(y)
+    u = np.floor(KI.fx * pts[:, 0] / pts[:, 2] + KI.cx + 0.5).astype(int)
+    v = np.floor(KI.fy * pts[:, 1] / pts[:, 2] + KI.cy + 0.5).astype(int)
+    ok = (u >= 0) & (u < SHAPE[1]) & (v >= 0) & (v < SHAPE[0])
+    ok[ok] &= inside[v[ok], u[ok]] > 0
+    front = pts[ok, 2] - BODY.cap_r[BODY.samples_cap[ok]]
+    assert np.all(front >= depth[v[ok], u[ok]] * 1e-3 - 0.0101 - 1e-3)  # mm quantisation
+
+
+def test_nearest_inside_labels_match_scipy():
+    from scipy import ndimage
+    m = np.zeros((30, 40), np.uint8)
+    m[5:20, 10:18] = 1
+    m[22:25, 30:35] = 1
+    labels, table = nearest_inside(m)
+    near = table[labels]
+    assert m[near[..., 0], near[..., 1]].all()
+    _, ind = ndimage.distance_transform_edt(m == 0, return_indices=True)
+    rr, cc = np.mgrid[0:30, 0:40]
+    d_cv = np.hypot(near[..., 0] - rr, near[..., 1] - cc)
+    d_sp = np.hypot(ind[0] - rr, ind[1] - cc)
+    assert np.abs(d_cv - d_sp).max() < 0.5
+    labels, table = nearest_inside(np.zeros((5, 5), np.uint8))
+    assert (table[labels] == -1).all()
