@@ -36,7 +36,6 @@ import os
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..joints import JOINT_INDEX, JOINT_NAMES
@@ -107,6 +106,8 @@ def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _swing(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(T, 3, 3) shortest rotations taking unit vectors ``a`` (T, 3) to unit vectors ``b`` (T, 3)."""
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415 - slow import, only for BVH export
+
     cross = np.cross(a, b)
     s = np.linalg.norm(cross, axis=1)
     c = np.einsum("ij,ij->i", a, b)
@@ -232,6 +233,8 @@ def bvh_text(skel: dict, frame_time_s: float) -> tuple[str, list[str]]:
 
     emit(SKELETON[0][0], 0)
     order = [n for n in _depth_first(children, SKELETON[0][0])]
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415 - slow import, only for BVH export
+
     with warnings.catch_warnings():
         # near gimbal lock scipy warns, but the returned angles still reproduce the matrix
         warnings.simplefilter("ignore", UserWarning)
