@@ -1,0 +1,101 @@
+"""Speed of the tracker: fps and per-stage milliseconds of ``full`` and ``aicp``, one thread.
+
+Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K]``
+
+SET_DIR is a benchmark set of ``rangetrack synth --benchmark`` (its ``test/`` sequences are
+used; default ``out/bench``).  When it is absent, a few sequences are rendered with
+``make_sequence``.  Every sequence is tracked at 320x240, 160x120 and 640x480: sequences of
+another size are resampled (nearest neighbour, intrinsics scaled), which keeps the person and
+the mask but not the sensor's noise pattern at that resolution.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import glob  # noqa: E402
+import time  # noqa: E402
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
+from rangetrack.io import ArraySequence, load_sequence_npz  # noqa: E402
+from rangetrack.tracker import STAGES, Tracker, TrackerConfig, track_sequence  # noqa: E402
+
+RESOLUTIONS = ((320, 240), (160, 120), (640, 480))
+
+
+def resample(seq: ArraySequence, size: tuple[int, int]) -> ArraySequence:
+    w, h = size
+    if (seq.width, seq.height) == (w, h):
+        return seq
+    f = w / seq.width
+    depth = np.stack([cv2.resize(d, (w, h), interpolation=cv2.INTER_NEAREST) for d in seq.depth_mm])
+    mask = np.stack([cv2.resize(m.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0 for m in seq.mask])
+    return ArraySequence(depth, seq.intrinsics.scaled(f), mask=mask, joints=seq.joints, name=seq.name)
+
+
+def load_set(path: str, count: int, frames: int) -> list[ArraySequence]:
+    files = sorted(glob.glob(os.path.join(path, "test", "*.npz")))[:count]
+    if files:
+        out = []
+        for f in files:
+            s = load_sequence_npz(f)
+            out.append(s.subsequence(0, min(frames, len(s))))
+        return out
+    from rangetrack.synth import make_sequence  # noqa: PLC0415
+
+    print(f"# {path}/test not found: rendering {count} sequences with make_sequence")
+    motions = ("wave", "kick", "tennis_swing", "cartwheel", "arms_cross", "sit_floor")[:count]
+    return [make_sequence(m, frames=frames, seed=9000 + i, resolution=(320, 240)) for i, m in enumerate(motions)]
+
+
+def measure(seqs, cfg) -> tuple[float, dict]:
+    first = seqs[0].frame(0)
+    warm = Tracker(cfg, seqs[0].intrinsics)
+    warm.step(first.depth_mm, first.mask)
+    warm.step(first.depth_mm, first.mask)
+    n = 0
+    t0 = time.perf_counter()
+    for s in seqs:
+        track_sequence(s, cfg)
+        n += len(s)
+    fps = n / (time.perf_counter() - t0)
+    poses = []
+    for s in seqs:
+        track_sequence(s, cfg.with_(timing=True), poses=poses)
+    stages = {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
+    return fps, stages
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("set_dir", nargs="?", default="out/bench")
+    ap.add_argument("--frames", type=int, default=120, help="frames per sequence")
+    ap.add_argument("--sequences", type=int, default=4, help="number of sequences")
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    base = load_set(args.set_dir, args.sequences, args.frames)
+    print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; {sum(map(len, base))} frames per run")
+    print("| resolution | variant | fps | " + " | ".join(f"{s} ms" for s in STAGES) + " |")
+    print("|---|---|---|" + "---|" * len(STAGES))
+    results = {}
+    for size in RESOLUTIONS:
+        seqs = [resample(s, size) for s in base]
+        for name in ("full", "aicp"):
+            fps, st = measure(seqs, TrackerConfig.preset(name))
+            results[(size, name)] = fps
+            print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} | " + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
+    r = results[((320, 240), "full")] / results[((320, 240), "aicp")]
+    print(f"# full / aicp speed at 320x240: {r:.2f}")
+    t_small = 1 / results[((160, 120), "full")]
+    t_large = 1 / results[((640, 480), "full")]
+    print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""``rangetrack eval SEQ --json``: track a sequence with ground truth and print the evaluation JSON.
+
+Standard output carries exactly one JSON object (FORMAT.md); progress goes to standard error.
+``fps`` counts tracked frames per second on one thread, after a warm-up that compiles the
+kernels, with loading excluded; ``stage_ms`` comes from a second, instrumented pass.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from time import perf_counter
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import collect, open_sequence
+from ..tracker import STAGES, Tracker, track_sequence
+from ._tracking import add_tracker_arguments, config_from_args, variant_label
+
+
+def register(sub) -> None:
+    p = sub.add_parser("eval", help="track a sequence with ground truth and print accuracy, fps and stage times")
+    p.add_argument("sequence", help="sequence .npz file (with ground-truth joints) or any readable recording")
+    add_tracker_arguments(p)
+    p.add_argument("--json", action="store_true", help="print the evaluation JSON of FORMAT.md (the only output)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def single_thread() -> None:
+    """Hold OpenCV to one thread (numba kernels are single-threaded already)."""
+    import cv2  # noqa: PLC0415
+
+    cv2.setNumThreads(1)
+
+
+def evaluate_sequence(seq, cfg, progress: bool = False) -> dict:
+    """Track ``seq`` (an ArraySequence with joints) and return the evaluation dict (without names)."""
+    from ..evaluation.metrics import evaluate  # noqa: PLC0415
+
+    single_thread()
+    first = seq.frame(0)
+    mask0 = first.mask if first.mask is not None else np.zeros(first.depth_mm.shape, bool)
+    # warm-up: compile (or load the cached) kernels on the first frame, on a throwaway tracker
+    warm = Tracker(cfg, seq.intrinsics)
+    warm.step(first.depth_mm, mask0)
+    warm.step(first.depth_mm, mask0)
+    t0 = perf_counter()
+    track = track_sequence(seq, cfg, progress=progress)
+    elapsed = perf_counter() - t0
+    poses: list = []
+    track_sequence(seq, cfg.with_(timing=True), poses=poses)
+    stage_ms = {s: 1000.0 * float(np.mean([p.timings.get(s, 0.0) for p in poses])) for s in STAGES}
+    if not cfg.jumps:
+        stage_ms.pop("proposals")
+    for name in ("zsurface", "silhouette"):
+        if not getattr(cfg, name):
+            stage_ms.pop(name)
+    if not cfg.self_collision:
+        stage_ms.pop("collision")
+    out = evaluate(track.joints, seq.joints)
+    out["fps"] = len(seq) / elapsed if elapsed > 0 else float("inf")
+    out["stage_ms"] = stage_ms
+    return out
+
+
+def run(args) -> int:
+    seq = open_sequence(args.sequence)
+    if not seq.has_joints:
+        raise InputError(args.sequence, "joints missing, expected ground-truth joints to evaluate against")
+    seq = collect(seq)
+    if len(seq) == 0:
+        raise InputError(args.sequence, "depth has no frames, expected at least one")
+    result = evaluate_sequence(seq, config_from_args(args), progress=not args.no_progress)
+    summary = {
+        "sequence": seq.name or os.path.splitext(os.path.basename(args.sequence))[0],
+        "variant": variant_label(args),
+        "frames": result["frames"],
+        "accuracy": result["accuracy"],
+        "per_joint": result["per_joint"],
+        "mean_error_m": result["mean_error_m"],
+        "fps": result["fps"],
+        "stage_ms": result["stage_ms"],
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{summary['sequence']} [{summary['variant']}]: accuracy {summary['accuracy']:.3f}, "
+              f"mean error {summary['mean_error_m'] * 100:.1f} cm, {summary['fps']:.0f} fps over {summary['frames']} frames")
+    return 0
