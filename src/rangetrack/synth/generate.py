@@ -12,7 +12,7 @@ from ..errors import InputError
 from ..io import ArraySequence
 from ..joints import N_JOINTS
 from . import _kernels
-from .body import N_PARTS, Subject, body_primitives
+from .body import N_PARTS, PLANE, Subject, body_primitives
 from .motions import motion_points
 from .render import Scene, place_camera, render_depth, scene_primitives
 from .sensors import KINECT_BASELINE, imperfect_mask, kinect_measure, make_sensor, tof_measure
@@ -95,11 +95,17 @@ def make_sequence(
     shadow = np.zeros((h, w), dtype=bool)
     k = model.intrinsics
     floor_index = N_PARTS  # the scene's first primitive is the floor
+    bounded = kinds != PLANE
+    # 1.2 px of boundary jitter at 320x240 and up; less on smaller images, where a limb is 2 px.
+    jitter_px = 1.2 * min(1.0, w / 320.0)
     for t in tqdm(range(t_count), desc=f"render {motion or Path(bvh).stem}", disable=not progress, leave=False):
         z, index = render_depth(kinds, params_cam[t], k, w, h)
         person = (index >= 0) & (index < N_PARTS)
         if model.has_shadow:
-            z_proj, _ = render_depth(kinds, params_cam[t], k, w, h, origin=(KINECT_BASELINE, 0.0, 0.0))
+            # Floor and wall shadow nothing (every object stands on the floor, before the wall),
+            # so the projector's view needs the bounded primitives only: a fraction of the image.
+            z_proj, _ = render_depth(kinds[bounded], params_cam[t][bounded], k, w, h,
+                                     origin=(KINECT_BASELINE, 0.0, 0.0))  # fmt: skip
             _kernels.projector_shadow(z, z_proj, k.fx, k.cx, KINECT_BASELINE, 0.01, 0.01, shadow)
             measured = kinect_measure(z, shadow, model, rng)
         else:
@@ -107,7 +113,7 @@ def make_sequence(
         floor_near_feet = _floor_near(z, index == floor_index, feet_cam[t], k, 0.12)
         depth_mm[t] = measured
         mask_true[t] = person
-        mask[t] = imperfect_mask(person, measured, floor_near_feet, rng)
+        mask[t] = imperfect_mask(person, measured, floor_near_feet, rng, jitter_px)
 
     joints = pose.to_cam(points[:, :N_JOINTS])
     cam_from_world = np.concatenate([pose.cam_from_world, pose.translation[:, None]], axis=1)

@@ -167,7 +167,7 @@ def _tennis() -> list:
                "r_elbow": 20.0, "r_sh_flex": 20.0, "l_sh_flex": 30.0, "l_elbow": 60.0}  # fmt: skip
     follow = {**_STANCE_WIDE, "spine_twist": 50.0, "yaw": 25.0, "r_sh_flex": 95.0, "r_sh_hadd": 85.0,
               "r_elbow": 75.0, "r_sh_abd": 20.0, "l_sh_flex": 15.0, "l_elbow": 80.0}  # fmt: skip
-    return [Key(0.7, back), Key(0.25, back), Key(0.12, contact), Key(0.14, follow), Key(0.3, follow),
+    return [Key(0.7, back), Key(0.25, back), Key(0.2, contact), Key(0.22, follow), Key(0.3, follow),
             Key(0.8, ready), Key(0.5, ready)]  # fmt: skip
 
 

@@ -7,7 +7,8 @@ Kinect v1 (structured light)
     with its variance reduced by the quantisation's own (step^2 / 12), so the total spread of a
     measurement matches sigma(z). The projector sits 7.5 cm to the camera's +x: surfaces it
     cannot light (the band beside an object's edge) read 0. Pixels along depth edges drop out at
-    random, as do small speckle blobs; the range is 0.5-8 m.
+    random (most on the
+    far side), as do small speckle blobs; the range is 0.5-8 m.
 ToF (SwissRanger SR4000-like)
     176 x 144, 43.6 deg horizontal field of view, Gaussian noise along the ray growing with the
     square of the distance (sigma = 2 mm + 1.5e-3 r^2 m), flying pixels: at a depth edge a
@@ -49,7 +50,8 @@ class SensorModel:
     name : "kinect" or "tof"
     width, height : int, pixels
     intrinsics : Intrinsics
-    edge_dropout : float, probability that a pixel on a depth edge reads 0 (Kinect)
+    edge_dropout : float, probability that a pixel behind a depth edge reads 0 (Kinect; less in
+        front of it)
     speckle_rate : float, per-pixel rate of speckle hole seeds (Kinect)
     flying_rate : float, probability that an edge pixel mixes both depths (ToF)
     """
@@ -58,7 +60,7 @@ class SensorModel:
     width: int
     height: int
     intrinsics: Intrinsics
-    edge_dropout: float = 0.45
+    edge_dropout: float = 0.5
     speckle_rate: float = 4e-4
     flying_rate: float = 0.8
 
@@ -116,26 +118,31 @@ def tof_sigma(r_m: np.ndarray) -> np.ndarray:
     return TOF_SIGMA[0] + TOF_SIGMA[1] * np.asarray(r_m, dtype=np.float64) ** 2
 
 
-def depth_edges(z: np.ndarray, abs_m: float = 0.05, rel: float = 0.02) -> np.ndarray:
-    """Pixels next to a depth jump larger than ``abs_m + rel * z`` (4-neighbourhood).
+def depth_edges(z: np.ndarray, abs_m: float = 0.05, rel: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels beside a depth jump larger than ``abs_m + rel * z`` (4-neighbourhood).
 
     Parameters
     ----------
-    z : ndarray (H, W) float64, metres, inf or 0 for no surface
+    z : ndarray (H, W) float64, metres, inf for no surface
+
+    Returns
+    -------
+    far_side, near_side : ndarray (H, W) bool
+        The pixel behind the jump (background side) and the one in front of it.
     """
     zz = np.where(np.isfinite(z), z, 1e3)
-    jump = np.zeros(z.shape, dtype=bool)
-    for axis in (0, 1):
-        d = np.abs(np.diff(zz, axis=axis))
-        lim = abs_m + rel * np.minimum(np.delete(zz, -1, axis=axis), np.delete(zz, 0, axis=axis))
-        big = d > lim
-        if axis == 0:
-            jump[:-1] |= big
-            jump[1:] |= big
-        else:
-            jump[:, :-1] |= big
-            jump[:, 1:] |= big
-    return jump
+    far = np.zeros(z.shape, dtype=bool)
+    near = np.zeros(z.shape, dtype=bool)
+    for a, b, sa, sb in (
+        (zz[1:], zz[:-1], np.s_[1:], np.s_[:-1]),
+        (zz[:, 1:], zz[:, :-1], np.s_[:, 1:], np.s_[:, :-1]),
+    ):
+        big = np.abs(a - b) > abs_m + rel * np.minimum(a, b)
+        far[sa] |= big & (a > b)
+        far[sb] |= big & (b > a)
+        near[sa] |= big & (a < b)
+        near[sb] |= big & (b < a)
+    return far, near
 
 
 def _to_mm(z_m: np.ndarray, valid: np.ndarray) -> np.ndarray:
@@ -162,13 +169,16 @@ def kinect_measure(
     valid = np.isfinite(z_true) & (z_true >= KINECT_RANGE[0]) & (z_true <= KINECT_RANGE[1]) & ~shadow
     z = np.where(valid, z_true, 1.0)
     pre = np.sqrt(np.maximum(kinect_sigma(z) ** 2 - kinect_step(z) ** 2 / 12.0, 0.0))
-    z_noisy = kinect_quantise(z + rng.normal(size=z.shape) * pre)
-    edges = depth_edges(z_true)
-    near_edge = cv2.dilate(edges.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-    drop = (edges & (rng.random(z.shape) < sensor.edge_dropout)) | (
-        near_edge & (rng.random(z.shape) < 0.4 * sensor.edge_dropout)
-    )
-    seeds = (rng.random(z.shape) < sensor.speckle_rate).astype(np.uint8)
+    z_noisy = kinect_quantise(z + rng.standard_normal(z.shape, dtype=np.float32) * pre)
+    # The correlation window fails mostly on the far side of an edge, where part of it sees
+    # the occluder; the near side keeps most of its pixels.
+    far, near = depth_edges(z_true)
+    around = cv2.dilate(far.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~near
+    u = rng.random(z.shape, dtype=np.float32)
+    p = np.where(far, sensor.edge_dropout, np.where(near, 0.25 * sensor.edge_dropout,
+                                                    np.where(around, 0.3 * sensor.edge_dropout, 0.0)))  # fmt: skip
+    drop = u < p
+    seeds = (rng.random(z.shape, dtype=np.float32) < sensor.speckle_rate).astype(np.uint8)
     speckle = cv2.dilate(seeds, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))).astype(bool)
     valid &= ~drop & ~speckle & (z_noisy > 0)
     return _to_mm(z_noisy, valid)
@@ -193,7 +203,8 @@ def tof_measure(z_true: np.ndarray, sensor: SensorModel, rng: np.random.Generato
     z = np.where(finite, z_true, TOF_RANGE[1] * 2)
     z_near = cv2.erode(z, np.ones((3, 3), np.uint8))
     z_far = cv2.dilate(z, np.ones((3, 3), np.uint8))
-    flying = depth_edges(z_true, abs_m=0.1, rel=0.0) & (rng.random(z.shape) < sensor.flying_rate)
+    far, near = depth_edges(z_true, abs_m=0.1, rel=0.0)
+    flying = (far | near) & (rng.random(z.shape, dtype=np.float32) < sensor.flying_rate)
     mix = rng.random(z.shape)
     z = np.where(flying, mix * z_near + (1 - mix) * z_far, z)
     r = z / ray_z
@@ -220,7 +231,7 @@ def imperfect_mask(
     ----------
     mask_true : ndarray (H, W) bool
     depth_mm : ndarray (H, W) uint16, the measured depth (0 = missing)
-    floor_near_feet : ndarray (H, W) bool, floor pixels within a few centimetres of a foot
+    floor_near_feet : ndarray (H, W) bool, floor pixels within about 10 cm of a foot
     rng : numpy Generator
     jitter_px : float, standard deviation of the boundary displacement in pixels
 
@@ -228,12 +239,23 @@ def imperfect_mask(
     -------
     mask : ndarray (H, W) bool
     """
-    m = mask_true.astype(np.uint8)
-    inside = cv2.distanceTransform(m, cv2.DIST_L2, 3)
-    outside = cv2.distanceTransform(1 - m, cv2.DIST_L2, 3)
-    signed = np.where(mask_true, inside, -outside + 1.0)  # > 0.5 inside, < 0.5 outside
-    field = cv2.GaussianBlur(rng.normal(size=m.shape).astype(np.float32), (0, 0), 2.5)
-    field *= jitter_px / max(float(field.std()), 1e-6)
-    mask = signed + field > 0.5
-    mask |= floor_near_feet & (rng.random(m.shape) < 0.6)
+    # Floor pixels touching the feet (within 2 px of the silhouette) join it: a depth threshold
+    # cannot part a sole from the floor it stands on.
+    touching = cv2.dilate(mask_true.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    mask = floor_near_feet & touching & (rng.random(mask_true.shape, dtype=np.float32) < 0.6)
+    rows = np.nonzero(mask_true.any(axis=1))[0]
+    cols = np.nonzero(mask_true.any(axis=0))[0]
+    if rows.size:
+        # Only a band of a few pixels around the person can change: work on its bounding box.
+        pad = int(np.ceil(6 * jitter_px)) + 8
+        v0, v1 = max(0, rows[0] - pad), min(mask.shape[0], rows[-1] + pad + 1)
+        u0, u1 = max(0, cols[0] - pad), min(mask.shape[1], cols[-1] + pad + 1)
+        crop = mask_true[v0:v1, u0:u1]
+        m = crop.astype(np.uint8)
+        inside = cv2.distanceTransform(m, cv2.DIST_L2, 3)
+        outside = cv2.distanceTransform(1 - m, cv2.DIST_L2, 3)
+        signed = np.where(crop, inside, -outside + 1.0)  # > 0.5 inside, < 0.5 outside
+        field = cv2.GaussianBlur(rng.standard_normal(m.shape, dtype=np.float32), (0, 0), 2.5)
+        field *= jitter_px / max(float(field.std()), 1e-6)
+        mask[v0:v1, u0:u1] |= signed + field > 0.5
     return mask & (depth_mm > 0)

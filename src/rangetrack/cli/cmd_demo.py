@@ -1,0 +1,45 @@
+"""``rangetrack demo``: render the default synthetic sequence, its picture and its video."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+
+#: The default sequence: real motion capture (a CMU walk) when the mocap files are present,
+#: else the procedural wave, which needs no data files.
+DEMO_MOTIONS = ("cmu_131_01", "wave")
+DEMO_SEED = 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("demo", help="render the default synthetic sequence, a picture and a video of it")
+    p.add_argument("--output-dir", default="out/demo", help="folder for the files (default out/demo)")
+    p.add_argument("--frames", default="150", help="number of frames (default 150)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..io import save_sequence_npz
+    from ..synth import list_motions, make_sequence
+    from ..viz import write_view
+
+    try:
+        frames = int(args.frames)
+    except ValueError:
+        raise InputError("--frames", f"'{args.frames}', expected an integer") from None
+    if frames < 1:
+        raise InputError("--frames", f"{frames}, expected at least 1")
+    motion = next(m for m in DEMO_MOTIONS if m in list_motions())
+    out = Path(args.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    seq = make_sequence(motion, frames=frames, seed=DEMO_SEED, sensor="kinect", resolution=(320, 240),
+                        progress=True)  # fmt: skip
+    seq_path = out / "demo.npz"
+    save_sequence_npz(seq, seq_path)
+    print(f"sequence: {seq_path} ({seq.name}: {len(seq)} frames {seq.width}x{seq.height})")
+    picture = write_view(seq, out / "demo.png")
+    print(f"picture:  {picture}")
+    video = write_view(seq, out / "demo.mp4")
+    print(f"video:    {video}")
+    return 0

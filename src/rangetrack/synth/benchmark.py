@@ -1,0 +1,107 @@
+"""The fixed, seeded benchmark set of synthetic sequences, split into ``tune/`` and ``test/``.
+
+The tracker is tuned on ``tune/`` only; ``test/`` is for reporting. Each half mixes easy motions
+(motion capture walks, waving) with hard ones (fast, inverted, self-occluding), every procedural
+motion appears at least once, and each half holds one time-of-flight sequence.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..errors import InputError
+from ..io import atomic_path, save_sequence_npz
+from .generate import make_sequence
+from .motions import mocap_motions
+
+
+@dataclass(frozen=True)
+class BenchmarkItem:
+    """One sequence of the set."""
+
+    split: str
+    motion: str
+    seed: int
+    sensor: str = "kinect"
+    resolution: tuple = (320, 240)
+    frames: int = 300
+
+    @property
+    def name(self) -> str:
+        return f"{self.motion}_s{self.seed}_{self.sensor}"
+
+
+BENCHMARK: tuple[BenchmarkItem, ...] = (
+    BenchmarkItem("tune", "cmu_131_01", 1001),
+    BenchmarkItem("tune", "wave", 1002),
+    BenchmarkItem("tune", "arms_cross", 1003),
+    BenchmarkItem("tune", "turn_sideways", 1004),
+    BenchmarkItem("tune", "hand_stand", 1005),
+    BenchmarkItem("tune", "tennis_swing", 1006),
+    BenchmarkItem("tune", "kick", 1007, sensor="tof", resolution=(176, 144)),
+    BenchmarkItem("test", "cmu_131_02", 2001),
+    BenchmarkItem("test", "cmu_131_03", 2002),
+    BenchmarkItem("test", "wave", 2003),
+    BenchmarkItem("test", "bend_forward", 2004),
+    BenchmarkItem("test", "sit_floor", 2005),
+    BenchmarkItem("test", "cartwheel", 2006),
+    BenchmarkItem("test", "kick", 2007),
+    BenchmarkItem("test", "tennis_swing", 2008, sensor="tof", resolution=(176, 144)),
+)
+
+
+def _make_one(item: BenchmarkItem, out_dir: str) -> dict:
+    seq = make_sequence(item.motion, frames=item.frames, seed=item.seed, sensor=item.sensor,
+                        resolution=item.resolution)  # fmt: skip
+    rel = f"{item.split}/{item.name}.npz"
+    save_sequence_npz(seq, Path(out_dir) / rel)
+    entry = asdict(item)
+    entry.update(name=item.name, file=rel, frames=len(seq), resolution=list(item.resolution),
+                 subject_height=round(float(seq.extras["subject_height"]), 4))  # fmt: skip
+    return entry
+
+
+def write_benchmark(out_dir: str | os.PathLike, workers: int = 2, items=BENCHMARK) -> list[dict]:
+    """Render the benchmark set into ``out_dir``/{tune,test}/ with ``out_dir``/manifest.json.
+
+    Parameters
+    ----------
+    out_dir : folder (created)
+    workers : int, processes (1 renders in this process)
+    items : the set, default :data:`BENCHMARK`
+
+    Returns
+    -------
+    manifest : list of dict, one per sequence (name, split, motion, seed, sensor, resolution,
+        frames, subject_height, file)
+    """
+    missing = sorted({i.motion for i in items if i.motion.startswith("cmu_")} - set(mocap_motions()))
+    if missing:
+        raise InputError("--benchmark", f"motion capture files for {', '.join(missing)} not found, "
+                         "expected them in $RANGETRACK_MOCAP_DIR or ../shared/data/mocap")  # fmt: skip
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    entries = []
+    bar = tqdm(total=len(items), desc="benchmark set", unit="seq")
+    if workers <= 1:
+        for item in items:
+            entries.append(_make_one(item, str(out)))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_make_one, item, str(out)) for item in items]
+            for f in as_completed(futures):
+                entries.append(f.result())
+                bar.update()
+    bar.close()
+    order = {item.name: k for k, item in enumerate(items)}
+    entries.sort(key=lambda e: order[e["name"]])
+    with atomic_path(out / "manifest.json") as tmp:
+        tmp.write_text(json.dumps({"generator": "rangetrack.synth", "sequences": entries}, indent=1) + "\n")
+    return entries

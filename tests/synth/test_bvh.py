@@ -1,0 +1,131 @@
+"""BVH reader and forward kinematics against the independent ``bvh`` package (PyPI)."""
+
+import numpy as np
+import pytest
+from bvh import Bvh
+from scipy.spatial.transform import Rotation
+
+from rangetrack.errors import InputError
+from rangetrack.synth.bvh import forward_kinematics, parse_bvh, points_from_bvh, read_bvh
+from rangetrack.synth.skeleton import POINT_INDEX
+
+
+@pytest.fixture(scope="module")
+def cmu(request):
+    from tests.conftest import SHARED
+
+    path = SHARED / "data" / "mocap" / "scaled_131_01.bvh"
+    if not path.exists():
+        pytest.skip("shared mocap data not present")
+    return path
+
+
+def _reference_positions(mocap: Bvh, frame: int) -> dict:
+    """Global joint positions composed from ``Bvh`` accessors with SciPy rotations."""
+    out = {}
+    for name in mocap.get_joints_names():
+        chain = [name]
+        while mocap.joint_parent(chain[-1]) is not None:
+            chain.append(mocap.joint_parent(chain[-1]).name)
+        rot = np.eye(3)
+        pos = np.zeros(3)
+        for joint in reversed(chain):
+            chans = mocap.joint_channels(joint)
+            vals = mocap.frame_joint_channels(frame, joint, chans)
+            offset = np.array(mocap.joint_offset(joint), dtype=float)
+            for c, v in zip(chans, vals):
+                if c.endswith("position"):
+                    offset["XYZ".index(c[0])] += v
+            pos = pos + rot @ offset
+            rots = [(c[0], v) for c, v in zip(chans, vals) if c.endswith("rotation")]
+            if rots:
+                # Upper-case axes: intrinsic rotations in the listed order, R = R1 @ R2 @ R3.
+                axes = "".join(a for a, _ in rots)
+                rot = rot @ Rotation.from_euler(axes, [v for _, v in rots], degrees=True).as_matrix()
+        out[name] = pos
+    return out
+
+
+def test_hierarchy_and_motion_match_bvh_package(cmu):
+    ours = read_bvh(cmu)
+    ref = Bvh(cmu.read_text())
+    assert ours.n_frames == ref.nframes
+    assert ours.frame_time == pytest.approx(ref.frame_time)
+    for name in ref.get_joints_names():
+        j = ours.index(name)
+        assert ours.offsets[j] == pytest.approx(np.array(ref.joint_offset(name), dtype=float))
+        assert list(ours.channels[j]) == ref.joint_channels(name)
+        parent = ref.joint_parent(name)
+        assert ours.parents[j] == (-1 if parent is None else ours.index(parent.name))
+
+
+def test_forward_kinematics_matches_reference(cmu):
+    ours = read_bvh(cmu)
+    ref = Bvh(cmu.read_text())
+    frames = [0, 417, ours.n_frames - 1]
+    pos = forward_kinematics(ours, frames)
+    for k, f in enumerate(frames):
+        expected = _reference_positions(ref, f)
+        for name, p in expected.items():
+            assert pos[k, ours.index(name)] == pytest.approx(p, abs=1e-9)
+    # A walk: the root travels, the skeleton keeps its bone lengths.
+    knee, ankle = ours.index("LeftKnee"), ours.index("LeftAnkle")
+    lengths = np.linalg.norm(pos[:, ankle] - pos[:, knee], axis=1)
+    assert lengths == pytest.approx(np.linalg.norm(ours.offsets[ankle]))
+
+
+def test_channel_order_is_respected():
+    text = """HIERARCHY
+ROOT A
+{
+ OFFSET 0 0 0
+ CHANNELS 6 Xposition Yposition Zposition Xrotation Zrotation Yrotation
+ JOINT B
+ {
+  OFFSET 0 1 0
+  CHANNELS 3 Yrotation Xrotation Zrotation
+  End Site
+  {
+   OFFSET 1 0 0
+  }
+ }
+}
+MOTION
+Frames: 1
+Frame Time: 0.1
+1 2 3 30 40 50 10 20 60
+"""
+    m = parse_bvh(text)
+    pos = forward_kinematics(m)[0]
+    r_a = Rotation.from_euler("XZY", [30, 40, 50], degrees=True).as_matrix()
+    r_b = r_a @ Rotation.from_euler("YXZ", [10, 20, 60], degrees=True).as_matrix()
+    assert pos[1] == pytest.approx([1, 2, 3] + r_a @ [0, 1, 0])
+    assert pos[2] == pytest.approx(pos[1] + r_b @ [1, 0, 0])
+    assert m.names == ("A", "B", "B_end")
+
+
+def test_resampled_canonical_points(cmu):
+    pts = points_from_bvh(read_bvh(cmu), fps=30.0)
+    assert pts.shape[0] == int((995 - 1) / 120 * 30) + 1
+    assert np.isfinite(pts).all()
+    P = POINT_INDEX
+    torso_mid = 0.5 * (pts[:, P["neck"]] + 0.5 * (pts[:, P["left_hip"]] + pts[:, P["right_hip"]]))
+    assert pts[:, P["torso"]] == pytest.approx(torso_mid)
+    # 30 fps frame k is the 120 fps frame 4k (the file's Frame Time is 0.008333, not 1/120 s).
+    full = forward_kinematics(read_bvh(cmu), [0, 4, 8])
+    assert pts[2, P["left_knee"]] == pytest.approx(full[2, read_bvh(cmu).index("LeftKnee")], abs=1e-5)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("hello", "not a BVH file"),
+        ("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 1 Wrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n",
+         "unknown BVH channel"),
+        ("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0\n",
+         "expected 2 frames of 1 channels"),
+    ],
+)
+def test_malformed_bvh_refused(text, match):
+    with pytest.raises(InputError, match=match):
+        parse_bvh(text, source="bad.bvh")

@@ -1,0 +1,67 @@
+"""``rangetrack synth`` on the command line."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rangetrack.cli import main
+from rangetrack.io import load_sequence_npz
+from rangetrack.synth.benchmark import BenchmarkItem, write_benchmark
+
+
+def test_list(capsys):
+    assert main(["synth", "--list"]) == 0
+    out = capsys.readouterr().out
+    names = [line.split("\t")[0] for line in out.splitlines()]
+    assert "wave" in names and "cartwheel" in names
+
+
+def test_small_sequence_written_and_valid(tmp_path, capsys):
+    out = tmp_path / "s.npz"
+    assert main(["synth", "--motion", "arms_cross", "--frames", "3", "--seed", "4",
+                 "--resolution", "160x120", "-o", str(out)]) == 0  # fmt: skip
+    seq = load_sequence_npz(out)
+    assert len(seq) == 3 and seq.width == 160 and seq.has_mask and seq.has_joints
+    assert seq.extras["mask_true"].shape == (3, 120, 160)
+    assert not list(tmp_path.glob(".*part*"))  # the temporary file was renamed
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["--motion", "moonwalk", "-o", "x.npz"], "unknown motion 'moonwalk'"),
+        (["--motion", "wave", "--frames", "ten", "-o", "x.npz"], "--frames: 'ten', expected an integer"),
+        (["--motion", "wave", "--frames", "0", "-o", "x.npz"], "expected at least 1"),
+        (["--motion", "wave", "--sensor", "lidar", "-o", "x.npz"], "expected kinect or tof"),
+        (["--motion", "wave", "--resolution", "big", "-o", "x.npz"], "expected WxH"),
+        (["--motion", "wave"], "expected -o OUT.npz"),
+        (["--motion", "wave", "-o", "x.png"], "must be a .npz"),
+        (["--bvh", "missing.bvh", "-o", "x.npz"], "missing.bvh: cannot read BVH file"),
+        ([], "nothing to do"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(argv, match, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["synth", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("rangetrack: error: ") and "\n" not in err
+    assert match in err
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_benchmark_writer_layout(tmp_path):
+    items = (
+        BenchmarkItem("tune", "wave", 1, resolution=(160, 120), frames=3),
+        BenchmarkItem("test", "kick", 2, sensor="tof", resolution=(176, 144), frames=2),
+    )
+    entries = write_benchmark(tmp_path, workers=1, items=items)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())["sequences"]
+    assert manifest == entries
+    assert [e["split"] for e in manifest] == ["tune", "test"]
+    for e in manifest:
+        assert set(e) >= {"name", "split", "motion", "seed", "sensor", "resolution", "frames", "subject_height"}
+        seq = load_sequence_npz(tmp_path / e["file"])
+        assert len(seq) == e["frames"] and [seq.width, seq.height] == e["resolution"]
+        assert np.isfinite(seq.joints).all()
+    assert (tmp_path / "tune" / "wave_s1_kinect.npz").exists()

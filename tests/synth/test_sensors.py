@@ -1,0 +1,98 @@
+"""Sensor models against their stated noise, quantisation, shadow and flying-pixel behaviour."""
+
+import numpy as np
+import pytest
+
+from rangetrack.camera import kinect_v1_intrinsics
+from rangetrack.synth import _kernels
+from rangetrack.synth.body import BOX, N_PARAMS, PLANE
+from rangetrack.synth.render import render_depth
+from rangetrack.synth.sensors import (
+    KINECT_BASELINE,
+    KINECT_FOCAL_NATIVE,
+    KINECT_SUBPIXEL,
+    kinect_measure,
+    kinect_sigma,
+    make_sensor,
+    tof_measure,
+    tof_sigma,
+)
+from rangetrack.errors import InputError
+
+
+@pytest.mark.parametrize("z", [2.0, 4.0])
+def test_kinect_noise_on_a_flat_wall_matches_sigma(z):
+    sensor = make_sensor("kinect", (320, 240))
+    rng = np.random.default_rng(int(z))
+    samples = []
+    for _ in range(8):
+        d = kinect_measure(np.full((240, 320), z), np.zeros((240, 320), bool), sensor, rng)
+        samples.append(d[d > 0] / 1000.0)
+    s = np.concatenate(samples)
+    sigma = float(kinect_sigma(z))
+    assert sigma == pytest.approx(1.43e-3 * z * z)
+    assert s.std() == pytest.approx(sigma, rel=0.08)
+    assert abs(s.mean() - z) < 0.2 * sigma
+    # Every value lies on the disparity grid (1/8 px at 580 px, 7.5 cm), up to mm rounding.
+    d8 = KINECT_FOCAL_NATIVE * KINECT_BASELINE * KINECT_SUBPIXEL / np.unique(s)
+    assert np.abs(d8 - np.round(d8)).max() < 0.05
+    step = z * z / (KINECT_FOCAL_NATIVE * KINECT_BASELINE * KINECT_SUBPIXEL)
+    gaps = np.diff(np.unique(s))
+    assert np.median(gaps) == pytest.approx(step, rel=0.1)
+    holes = 1.0 - s.size / (8 * 240 * 320)
+    assert 0.0 < holes < 0.02  # speckle holes exist but are rare on a flat wall
+
+
+def _box_before_wall(width, height, k, box_z=1.5, wall_z=3.0):
+    kinds = np.array([BOX, PLANE], dtype=np.int64)
+    params = np.zeros((2, N_PARAMS))
+    params[0, 0:3] = [0.0, 0.0, box_z]
+    params[0, 3:12] = np.eye(3).reshape(9)
+    params[0, 12:15] = [0.2, 0.2, 0.05]
+    params[1, 0:4] = [0.0, 0.0, 1.0, wall_z]
+    return kinds, params
+
+
+def test_kinect_projector_shadow_band_left_of_objects():
+    """The projector at +x leaves a band of no depth on the wall to the left of a box."""
+    k = kinect_v1_intrinsics(320, 240)
+    kinds, params = _box_before_wall(320, 240, k)
+    z, _ = render_depth(kinds, params, k, 320, 240)
+    zp, _ = render_depth(kinds, params, k, 320, 240, origin=(KINECT_BASELINE, 0.0, 0.0))
+    shadow = np.zeros((240, 320), bool)
+    _kernels.projector_shadow(z, zp, k.fx, k.cx, KINECT_BASELINE, 0.01, 0.01, shadow)
+    row = 120
+    box_cols = np.nonzero(z[row] < 2.0)[0]
+    band = np.nonzero(shadow[row])[0]
+    expected = k.fx * KINECT_BASELINE * (1 / 1.45 - 1 / 3.0)  # front face at 1.45 m
+    assert band.size == pytest.approx(expected, abs=1.5)
+    assert band.max() < box_cols.min()  # left of the box, nothing on its right
+    assert not shadow[z < 2.0].any()  # the box itself is lit
+
+
+def test_tof_flying_pixels_at_edges_and_noise():
+    sensor = make_sensor("tof")
+    k = sensor.intrinsics
+    kinds, params = _box_before_wall(sensor.width, sensor.height, k, box_z=2.0, wall_z=3.5)
+    z, _ = render_depth(kinds, params, k, sensor.width, sensor.height)
+    rng = np.random.default_rng(5)
+    d = tof_measure(z, sensor, rng) / 1000.0
+    between = (d > 1.95 + 5 * tof_sigma(2.0)) & (d < 3.5 - 5 * tof_sigma(3.5))
+    edge = np.zeros_like(between)
+    fg = z < 2.5
+    for axis in (0, 1):
+        for s in (-1, 1):
+            edge |= np.roll(fg, s, axis) != fg
+    assert between[edge].sum() > 0.5 * edge.sum() * 0.5  # about half the edge pixels fly
+    assert not between[~edge].any()
+    # Noise in the image centre (rays along z) against sigma(r).
+    centre = d[60:84, 76:100]
+    assert centre.std() == pytest.approx(tof_sigma(1.95), rel=0.25)
+
+
+def test_sensor_arguments_refused():
+    with pytest.raises(InputError, match="expected kinect or tof"):
+        make_sensor("lidar")
+    with pytest.raises(InputError, match="4:3"):
+        make_sensor("kinect", (320, 200))
+    assert make_sensor("tof").width == 176 and make_sensor("tof").height == 144
