@@ -15,7 +15,7 @@ def _same_partition(a: np.ndarray, b: np.ndarray) -> bool:
     return len(pairs) == len(np.unique(a[a > 0])) == len(np.unique(b[b > 0]))
 
 
-def _bfs_labels(cand, z, base, per):
+def _bfs_labels(cand, z, base, per, per2):
     h, w = cand.shape
     labels = np.zeros((h, w), int)
     n = 0
@@ -30,7 +30,8 @@ def _bfs_labels(cand, z, base, per):
                 r, c = queue.popleft()
                 for rr, cc in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
                     if 0 <= rr < h and 0 <= cc < w and cand[rr, cc] and not labels[rr, cc]:
-                        if abs(z[r, c] - z[rr, cc]) < base + per * min(z[r, c], z[rr, cc]):
+                        zm = min(z[r, c], z[rr, cc])
+                        if abs(z[r, c] - z[rr, cc]) < base + per * zm + per2 * zm * zm:
                             labels[rr, cc] = n
                             queue.append((rr, cc))
     return labels, n
@@ -40,7 +41,7 @@ def test_labels_match_scipy_on_constant_depth():
     rng = np.random.default_rng(1)
     cand = rng.random((30, 40)) < 0.55
     z = np.full(cand.shape, 2.0, np.float32)
-    labels, n = _kernels.label_depth_components(cand, z, 0.1, 0.0)
+    labels, n = _kernels.label_depth_components(cand, z, 0.1, 0.0, 0.0)
     ref, n_ref = ndimage.label(cand)  # 4-connectivity by default
     assert n == n_ref
     assert _same_partition(labels, ref)
@@ -50,8 +51,8 @@ def test_labels_split_at_depth_jumps_like_bfs():
     rng = np.random.default_rng(2)
     cand = rng.random((25, 35)) < 0.8
     z = rng.choice([1.0, 1.05, 1.3, 2.0, 2.08], size=cand.shape).astype(np.float32)
-    labels, n = _kernels.label_depth_components(cand, z, 0.06, 0.02)
-    ref, n_ref = _bfs_labels(cand, z, 0.06, 0.02)
+    labels, n = _kernels.label_depth_components(cand, z, 0.06, 0.02, 0.01)
+    ref, n_ref = _bfs_labels(cand, z, 0.06, 0.02, 0.01)
     assert n == n_ref
     assert _same_partition(labels, ref)
     # raster order numbering: the first candidate pixel is component 1
@@ -87,14 +88,20 @@ def test_background_update_cases():
     still = np.zeros((1, 5), np.int32)
     z = np.array([[1.5, 3.0, 2.02, 1.0, 3.0]], np.float32)
     frozen = np.array([[True, False, False, False, True]])
+    near = np.zeros((1, 5), bool)
     thr = np.full((1, 5), 0.1, np.float32)
-    _kernels.update_background(bg, certain, still, z, frozen, thr, 0.5, 2)
+    _kernels.update_background(bg, certain, still, z, frozen, near, thr, 0.5, 2)
     # unknown -> first reference even when frozen; revealed farther -> certain; noise band ->
     # averaged; in front -> untouched; frozen and known -> untouched
     np.testing.assert_allclose(bg, [[1.5, 3.0, 2.01, 2.0, 2.0]], rtol=1e-6)
     assert certain.tolist() == [[False, True, False, False, False]]
     assert still[0, 2] == 1
+    near_copy = near.copy()
+    near_copy[0, 2] = True
+    bg2, certain2, still2 = bg.copy(), certain.copy(), still.copy()
     for _ in range(2):
-        _kernels.update_background(bg, certain, still, z, frozen, thr, 0.5, 2)
-    assert certain[0, 2]  # stayed unchanged outside the person long enough
+        _kernels.update_background(bg, certain, still, z, frozen, near, thr, 0.5, 2)
+        _kernels.update_background(bg2, certain2, still2, z, frozen, near_copy, thr, 0.5, 2)
+    assert certain[0, 2]  # stayed unchanged away from the person long enough
+    assert not certain2[0, 2]  # ... but not next to it
     assert not certain[0, 3]

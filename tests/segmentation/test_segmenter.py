@@ -27,7 +27,8 @@ def test_walking_person_found_floor_and_pole_excluded(pole_scene, walking):
     assert masks.shape == depth.shape and masks.dtype == bool
     scores = mask_iou(masks, ids == PERSON)
     assert scores.mean() >= 0.9, scores
-    assert not (masks & (ids == FLOOR)).any()
+    # no measured floor pixel (an unmeasured one at a foot may be given to the person)
+    assert not (masks & (ids == FLOOR) & (depth > 0)).any()
     assert not (masks & (ids == BOX)).any()
 
 

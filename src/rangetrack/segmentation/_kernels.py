@@ -35,19 +35,20 @@ def _union(parent, a, b):
 
 
 @numba.njit(cache=True)
-def label_depth_components(candidate, z_m, jump_base_m, jump_per_m):
+def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2):
     """Label 4-connected components whose neighbouring depths differ by less than a jump.
 
     Two 4-neighbours ``p, q`` of the candidate mask are connected when
-    ``|z_p - z_q| < jump_base_m + jump_per_m * min(z_p, z_q)``: a surface seen at a grazing angle
-    steps further per pixel the further it is, a depth discontinuity (an occluding edge) steps
-    much more.
+    ``|z_p - z_q| < jump_base_m + jump_per_m * z + jump_per_m2 * z^2`` with ``z = min(z_p, z_q)``:
+    a surface seen at a grazing angle steps further per pixel the further it is (~z), depth
+    noise and quantisation grow like z^2, a depth discontinuity (an occluding edge) steps much
+    more.
 
     Parameters
     ----------
     candidate : ndarray (H, W) bool
     z_m : ndarray (H, W) float32, depth in metres (only read where ``candidate``)
-    jump_base_m, jump_per_m : float
+    jump_base_m, jump_per_m, jump_per_m2 : float
 
     Returns
     -------
@@ -64,11 +65,13 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m):
             z = z_m[r, c]
             if c > 0 and candidate[r, c - 1]:
                 zq = z_m[r, c - 1]
-                if abs(z - zq) < jump_base_m + jump_per_m * min(z, zq):
+                zm = min(z, zq)
+                if abs(z - zq) < jump_base_m + (jump_per_m + jump_per_m2 * zm) * zm:
                     _union(parent, i, i - 1)
             if r > 0 and candidate[r - 1, c]:
                 zq = z_m[r - 1, c]
-                if abs(z - zq) < jump_base_m + jump_per_m * min(z, zq):
+                zm = min(z, zq)
+                if abs(z - zq) < jump_base_m + (jump_per_m + jump_per_m2 * zm) * zm:
                     _union(parent, i, i - w)
     labels = np.zeros((h, w), np.int32)
     root_label = np.zeros(h * w, np.int32)
@@ -163,15 +166,15 @@ def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
 
 
 @numba.njit(cache=True)
-def update_background(bg_m, certain, still, z_m, frozen, thr_m, alpha, absorb_frames):
+def update_background(bg_m, certain, still, z_m, frozen, near, thr_m, alpha, absorb_frames):
     """One learning step of the background depth model, in place.
 
     Per pixel with a measurement: unknown background -> take the measurement (not yet
     certain). Then, outside ``frozen`` (the person, dilated): a measurement clearly behind
     the background -> what was there moved away, the farther surface is the background (certain);
-    a measurement within the noise band -> average it in slowly and count how long it stayed;
-    after ``absorb_frames`` such frames the pixel is certain (a static surface that is not the
-    person). Measurements in front of the background are foreground and leave the model alone.
+    a measurement within the noise band -> average it in slowly and, away from the person
+    (outside ``near``), count how long it stayed; after ``absorb_frames`` such frames the pixel
+    is certain (a static surface that is not the person). Measurements in front of the background are foreground and leave the model alone.
 
     Parameters
     ----------
@@ -180,6 +183,8 @@ def update_background(bg_m, certain, still, z_m, frozen, thr_m, alpha, absorb_fr
     still : ndarray (H, W) int32, frames the pixel stayed within the noise band
     z_m : ndarray (H, W) float32, depth in metres, 0 = no measurement
     frozen : ndarray (H, W) bool, pixels not to learn from
+    near : ndarray (H, W) bool, pixels near the person: a limb the mask missed may be there, so
+        staying unchanged there is no evidence of background
     thr_m : ndarray (H, W) float32, the foreground threshold at each pixel
     alpha : float, averaging weight of a new measurement
     absorb_frames : int
@@ -204,6 +209,8 @@ def update_background(bg_m, certain, still, z_m, frozen, thr_m, alpha, absorb_fr
                 still[r, c] = 0
             elif z >= b - thr_m[r, c]:
                 bg_m[r, c] = b + alpha * (z - b)
+                if near[r, c]:
+                    continue
                 if still[r, c] < absorb_frames:
                     still[r, c] += 1
                 elif not certain[r, c]:

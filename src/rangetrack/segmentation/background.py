@@ -111,8 +111,8 @@ class BackgroundModel:
         ref = np.where(self.bg_m > 0, self.bg_m, z_m)
         return np.maximum(noise_threshold_m(ref, self.base_m, self.per_m2), self.extra_thr_m)
 
-    def candidates(self, z_m: np.ndarray, thr_m: np.ndarray) -> np.ndarray:
-        """Pixels that may be foreground: measured, and in front of a certain background.
+    def candidates(self, z_m: np.ndarray, thr_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels that may be foreground, and those that are foreground for sure.
 
         Parameters
         ----------
@@ -121,24 +121,31 @@ class BackgroundModel:
 
         Returns
         -------
-        ndarray (H, W) bool
+        candidate : ndarray (H, W) bool
+            Measured, and not on a certain background: in front of it, or where the
+            background is not known yet.
+        evidence : ndarray (H, W) bool
+            Measured in front of a certain, known background: something moved there.
         """
         valid = z_m > 0
-        unknown_bg = self.bg_m <= 0
-        in_front = z_m < self.bg_m - thr_m
-        return valid & (~self.certain | unknown_bg | in_front)
+        known = self.bg_m > 0
+        in_front = valid & known & (z_m < self.bg_m - thr_m)
+        evidence = in_front & self.certain
+        candidate = (valid & (~self.certain | ~known)) | in_front
+        return candidate, evidence
 
-    def learn(self, z_m: np.ndarray, frozen: np.ndarray, thr_m: np.ndarray) -> None:
+    def learn(self, z_m: np.ndarray, frozen: np.ndarray, near: np.ndarray, thr_m: np.ndarray) -> None:
         """Update the learnt model with a frame, leaving the pixels in ``frozen`` alone.
 
         Parameters
         ----------
         z_m : ndarray (H, W) float32, depth in metres, 0 = no measurement
         frozen : ndarray (H, W) bool, the person (dilated): never background evidence
+        near : ndarray (H, W) bool, around the person: not absorbed by staying unchanged
         thr_m : ndarray (H, W) float32
         """
         if not self.learning:
             return
         _kernels.update_background(
-            self.bg_m, self.certain, self.still, z_m, frozen, thr_m, self.alpha, self.absorb_frames
+            self.bg_m, self.certain, self.still, z_m, frozen, near, thr_m, self.alpha, self.absorb_frames
         )

@@ -36,6 +36,7 @@ def label_components(
     area_per_z2: float,
     jump_base_m: float = 0.06,
     jump_per_m: float = 0.02,
+    jump_per_m2: float = 0.01,
 ) -> Components:
     """Connected components of ``candidate``, split at depth discontinuities.
 
@@ -47,8 +48,9 @@ def label_components(
     up : ndarray (3,) float64, unit up direction in the camera frame
     up_offset : float, metres; heights are ``up . p + up_offset`` (above the floor when known)
     area_per_z2 : float, ``1 / (fx * fy)``
-    jump_base_m, jump_per_m : float
-        Neighbours whose depths differ by ``jump_base_m + jump_per_m * z`` or more are not connected.
+    jump_base_m, jump_per_m, jump_per_m2 : float
+        Neighbours whose depths differ by ``jump_base_m + jump_per_m * z + jump_per_m2 * z^2`` or
+        more are not connected.
 
     Returns
     -------
@@ -59,6 +61,7 @@ def label_components(
         np.ascontiguousarray(z_m, dtype=np.float32),
         float(jump_base_m),
         float(jump_per_m),
+        float(jump_per_m2),
     )
     stats = _kernels.component_stats(
         labels, n, np.ascontiguousarray(points_cam, dtype=np.float32), np.asarray(up, np.float64), float(up_offset), float(area_per_z2)
@@ -74,6 +77,8 @@ class PersonShape(NamedTuple):
     max_width_m: float = 2.2
     max_depth_m: float = 1.5
     min_area_m2: float = 0.08
+    max_fill: float = 0.8
+    """Largest fraction of its bounding rectangle (height x width) a person covers: boxes fill theirs."""
 
 
 def _heights(stats: np.ndarray, floor_known: bool) -> np.ndarray:
@@ -104,6 +109,7 @@ def plausible(stats: np.ndarray, shape: PersonShape, floor_known: bool) -> np.nd
             & (stats[:, LMAX] - stats[:, LMIN] <= shape.max_width_m)
             & (stats[:, ZMAX] - stats[:, ZMIN] <= shape.max_depth_m)
             & (stats[:, AREA] >= shape.min_area_m2)
+            & (stats[:, AREA] <= shape.max_fill * heights * (stats[:, LMAX] - stats[:, LMIN]))
         )
     ok[0] = False
     return ok

@@ -73,7 +73,7 @@ def fit_floor_plane(
     min_inlier_fraction: float = 0.05,
     prior: Plane | None = None,
 ) -> Plane | None:
-    """RANSAC fit of the floor: the near-horizontal plane below the camera with most inliers.
+    """RANSAC (MSAC) fit of the floor: the near-horizontal plane below the camera that explains most points.
 
     Parameters
     ----------
@@ -111,8 +111,12 @@ def fit_floor_plane(
     if not ok.any():
         return None
     normals, offsets = normals[ok], offsets[ok]
-    counts = (np.abs(pts @ normals.T + offsets) < inlier_m).sum(axis=0)
-    best = int(np.argmax(counts))
+    resid = np.abs(pts @ normals.T + offsets)
+    counts = (resid < inlier_m).sum(axis=0)
+    # MSAC: score inliers by their residual, so that of two planes through the floor band the
+    # one through its middle wins (a grazing floor constrains the tilt weakly)
+    cost = np.minimum(resid, inlier_m).__pow__(2).sum(axis=0)
+    best = int(np.argmin(cost))
     if counts[best] < min_inlier_fraction * n_pts:
         return None
     n, d, count = _refine(pts, normals[best], float(offsets[best]), inlier_m)

@@ -15,9 +15,8 @@ from .background import BackgroundModel
 from .components import (
     CX,
     CY,
+    AREA,
     CZ,
-    ZMAX,
-    ZMIN,
     PersonShape,
     joint_votes,
     label_components,
@@ -28,6 +27,14 @@ from .components import (
 from .floor import Plane, fit_floor_plane
 
 _CROSS3 = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_SQUARE3 = np.ones((3, 3), np.uint8)
+#: (destination, source) slices pairing every pixel with its 4 neighbours
+_NEIGHBOUR_SLICES = [
+    ((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
+    ((slice(None), slice(None, -1)), (slice(None), slice(1, None))),
+    ((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
+    ((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
+]
 
 
 @dataclass
@@ -60,6 +67,10 @@ class SegmenterConfig:
     """Neighbouring pixels whose depths differ by this (plus ``jump_per_m * z``) are not connected."""
     jump_per_m: float = 0.02
     """Growth of the discontinuity threshold with depth (grazing surfaces step more per pixel)."""
+    jump_per_m2: float = 0.01
+    """Growth with depth squared (noise and quantisation of the depth)."""
+    edge_factor: float = 1.0
+    """Pixels whose 3x3 neighbourhood spans this many discontinuity thresholds are edge pixels."""
     joint_radius_m: float = 0.06
     """A joint looks for components within this radius (metres at its depth) of its projection."""
     joint_max_dz_m: float = 0.3
@@ -69,11 +80,33 @@ class SegmenterConfig:
     keep_overlap: float = 0.5
     """Without a pose, pieces with this fraction of their pixels in the last mask join the person."""
     piece_dz_m: float = 0.3
-    """... and whose depth range is within this of the main piece's."""
+    """... and whose mean depth is at most this behind the main piece's (also for touching pieces)."""
+    piece_front_m: float = 1.0
+    """... and at most this in front of it."""
+    grow_rounds: int = 3
+    """Rounds of adding pieces that touch the person at its depth (a forearm in front of the body, then the hand)."""
+    grow_gap_m: float = 0.06
+    """... or that are within this distance of it (dropouts along depth edges, the gap at a
+    shoulder), measured in pixels at the person's depth."""
+    open_mask: bool = False
+    """Open the mask with a 3x3 cross before filling (drops one-pixel spurs, and thin limbs)."""
+    edge_rounds: int = 2
+    """Rounds of giving edge pixels to the mask where they continue it without a depth jump."""
+    fill_rounds: int = 1
+    """Rounds of giving unmeasured pixels to the mask by a vote of their 3x3 window."""
+    fill_ratio: float = 1.0
+    """An unmeasured pixel joins when the mask's pixels around it exceed this times the others."""
+    mover_fraction: float = 0.1
+    """A component with this fraction of its pixels in front of a certain background has moved
+    into view: such person-sized components are preferred to static ones."""
+    static_fraction: float = 0.01
+    """The tracked component counts as static below this fraction (then a mover replaces it)."""
     lost_overlap: float = 0.2
     """Below this overlap of the best piece with the last mask, the person is searched afresh."""
     freeze_dilate_px: int = 3
     """The background never learns within this many pixels of the person."""
+    near_margin_m: float = 0.3
+    """... and never absorbs unchanged pixels within this margin around the person's bounding box."""
     min_valid_fraction: float = 0.001
     """Frames with fewer measured pixels than this fraction give an empty mask."""
     shape: PersonShape = field(default_factory=PersonShape)
@@ -145,6 +178,7 @@ class Segmenter:
         self._rng = np.random.default_rng(cfg.seed)
         self.floor: Plane | None = None
         self.last_mask: np.ndarray | None = None
+        self._person_z = 0.0  # median depth of the last person, metres (0 before one was found)
         self.frames_seen = 0
 
     # -- steps ---------------------------------------------------------------------------------
@@ -172,14 +206,16 @@ class Segmenter:
         cos = np.abs(self._ray_unit @ plane.normal.astype(np.float32))
         return height < cfg.floor_remove_m + cfg.floor_remove_per_m2 * z * z * cos
 
-    def _choose(self, comps, z, near_joints) -> np.ndarray:
-        """Indices of the components that make up the person (possibly empty)."""
+    def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
+        """Indices of the components that make up the person (possibly empty).
+
+        ``moved`` is the fraction of each component's pixels in front of a certain background:
+        evidence that it moved into view, which a static object never gains.
+        """
         cfg = self.config
         stats = comps.stats
-        floor_known = self.floor is not None
-        too_big = oversized(stats, cfg.shape, floor_known)
-        too_big[0] = True
         centroids = stats[:, [CX, CY, CZ]]
+        whole = plausible(stats, cfg.shape, self.floor is not None)
 
         if near_joints is not None:
             joints = np.asarray(near_joints, np.float64)
@@ -196,23 +232,65 @@ class Segmenter:
                     chosen &= ~too_big
                     return np.flatnonzero(chosen)
 
-        if self.last_mask is not None and self.last_mask.any():
+        if self.last_mask is not None:
             overlap = np.bincount(comps.labels[self.last_mask], minlength=comps.n + 1).astype(np.float64)
             overlap[too_big] = 0
             best = int(np.argmax(overlap))
-            if overlap[best] >= cfg.lost_overlap * self.last_mask.sum():
+            # a static object taken for the person at the start is dropped as soon as something
+            # person-sized is seen moving elsewhere
+            mover = whole & (moved >= cfg.mover_fraction) & (overlap == 0)
+            if overlap[best] >= cfg.lost_overlap * self.last_mask.sum() and not (
+                moved[best] < cfg.static_fraction and mover.any()
+            ):
                 frac = overlap / np.maximum(stats[:, 0], 1.0)
                 # a piece continues the person only at the person's depth: background seen
                 # through a gap between the limbs also lies inside the last mask
-                near_depth = (stats[:, ZMIN] < stats[best, ZMAX] + cfg.piece_dz_m) & (
-                    stats[:, ZMAX] > stats[best, ZMIN] - cfg.piece_dz_m
-                )
-                chosen = (frac >= cfg.keep_overlap) & near_depth & ~too_big
+                chosen = (frac >= cfg.keep_overlap) & self._at_depth(stats, stats[best, CZ]) & ~too_big
                 chosen[best] = True
                 return np.flatnonzero(chosen)
 
-        best = pick_largest(stats, plausible(stats, cfg.shape, floor_known), self.shape[1])
+        movers = whole & (moved >= cfg.mover_fraction)
+        best = pick_largest(stats, movers if movers.any() else whole, self.shape[1])
         return np.array([best]) if best else np.array([], np.int64)
+
+    def _at_depth(self, stats: np.ndarray, z_ref: float) -> np.ndarray:
+        """Pieces whose mean depth is at most ``piece_dz_m`` behind ``z_ref`` and at most
+        ``piece_front_m`` in front of it (a hand reaching towards the camera). (n + 1,) bool.
+
+        The mean, not the nearest or farthest pixel: mixed pixels at an edge take any depth
+        between the person and the background.
+        """
+        cfg = self.config
+        return (stats[:, CZ] < z_ref + cfg.piece_dz_m) & (stats[:, CZ] > z_ref - cfg.piece_front_m)
+
+    def _grow(self, comps, chosen: np.ndarray, too_big: np.ndarray) -> np.ndarray:
+        """Add the pieces touching the person at its depth or in front of it.
+
+        A limb in front of the body is split from it by the depth step at its outline, and a
+        background piece seen between the limbs touches it too: only the first lies within the
+        person's depth range (or nearer the camera).
+        """
+        cfg = self.config
+        stats = comps.stats
+        lut = np.zeros(comps.n + 1, bool)
+        lut[chosen] = True
+        # the depth of the pieces chosen so far, fixed before growing: measured from the grown
+        # set it would creep away through the noise specks of a far wall
+        z_ref = float(np.average(stats[chosen, CZ], weights=stats[chosen, AREA] + 1e-12))
+        at_depth = self._at_depth(stats, z_ref)
+        gap = max(int(np.ceil(cfg.grow_gap_m * self.intrinsics.fx / z_ref)), 1)
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * gap + 1, 2 * gap + 1))
+        for _ in range(cfg.grow_rounds):
+            mask = lut[comps.labels].view(np.uint8)
+            ring = cv2.dilate(mask, kernel).view(bool)
+            touching = np.zeros(comps.n + 1, bool)
+            touching[comps.labels[ring]] = True
+            new = touching & ~lut & ~too_big & at_depth
+            new[0] = False
+            if not new.any():
+                break
+            lut |= new
+        return np.flatnonzero(lut)
 
     # -- the frame -----------------------------------------------------------------------------
     def __call__(self, depth_mm: np.ndarray, near_joints: np.ndarray | None = None) -> np.ndarray:
@@ -244,42 +322,113 @@ class Segmenter:
             self._update_floor(points, valid)
 
         thr = self.background.threshold_m(z)
-        candidate = self.background.candidates(z, thr)
+        candidate, evidence = self.background.candidates(z, thr)
         if self.floor is not None:
             candidate &= ~self._floor_band(points, z)
             up, up_offset = self.floor.normal, self.floor.offset
         else:
             up, up_offset = np.array([0.0, -1.0, 0.0]), 0.0
 
+        edge = self._edge_pixels(z, valid)
         comps = label_components(
-            candidate, z, points, up, up_offset, self._area_per_z2, jump_base_m=cfg.jump_base_m, jump_per_m=cfg.jump_per_m
-        )
-        chosen = self._choose(comps, z, near_joints)
+            candidate & ~edge, z, points, up, up_offset, self._area_per_z2,
+            jump_base_m=cfg.jump_base_m, jump_per_m=cfg.jump_per_m, jump_per_m2=cfg.jump_per_m2,
+        )  # fmt: skip
+        too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
+        too_big[0] = True
+        moved = np.bincount(comps.labels[evidence], minlength=comps.n + 1) / np.maximum(comps.stats[:, 0], 1.0)
+        chosen = self._choose(comps, z, near_joints, too_big, moved)
         if len(chosen):
+            chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = lut[comps.labels]
-            mask = self._clean(mask, valid)
+            mask = self._clean(lut[comps.labels], z, valid, edge, candidate)
         else:
             mask = np.zeros(self.shape, bool)
 
         if self.background.learning:
-            frozen = mask
-            if cfg.freeze_dilate_px > 0 and mask.any():
-                k = 2 * cfg.freeze_dilate_px + 1
-                frozen = cv2.dilate(mask.view(np.uint8), np.ones((k, k), np.uint8)).view(bool)
-            self.background.learn(z, frozen, thr)
+            whole = plausible(comps.stats, cfg.shape, self.floor is not None)
+            self._learn(z, thr, mask, whole[comps.labels])
         self.last_mask = mask if mask.any() else None
+        if mask.any():
+            self._person_z = float(np.median(z[mask & valid])) if (mask & valid).any() else self._person_z
         return mask
 
-    def _clean(self, mask: np.ndarray, valid: np.ndarray) -> np.ndarray:
-        """Open (drop one-pixel spurs: mixed pixels at edges), then close over unmeasured pixels."""
-        m = mask.view(np.uint8)
-        opened = cv2.morphologyEx(m, cv2.MORPH_OPEN, _CROSS3)
-        closed = cv2.morphologyEx(opened, cv2.MORPH_CLOSE, _CROSS3)
-        # closing may only add pixels without a measurement (dropouts inside the person): it
-        # must not bridge onto measured background
-        return opened.view(bool) | (closed.view(bool) & ~valid)
+    def _pixels_at_person(self, metres: float) -> int:
+        """``metres`` in pixels at the depth of the last person (3 m before one was found)."""
+        z = self._person_z if self._person_z > 0 else 3.0
+        return max(int(np.ceil(metres * self.intrinsics.fx / z)), 1)
+
+    def _edge_pixels(self, z: np.ndarray, valid: np.ndarray) -> np.ndarray:
+        """Mixed pixels: measured, and clearly between the nearest and farthest depth of their 3x3 window.
+
+        Mixed ("flying") pixels of time-of-flight cameras take any depth between the two
+        surfaces of an edge and can chain a person to the wall behind; leaving them out of the
+        components cuts such bridges. A pixel of either surface is close to one end of its
+        window's depth range, so thin limbs stay. The pixels left out are given back to the
+        side they continue when the mask is cleaned.
+        """
+        cfg = self.config
+        z_near = cv2.erode(np.where(valid, z, np.float32(1e3)), _SQUARE3)
+        z_far = cv2.dilate(z, _SQUARE3)
+        jump = cfg.jump_base_m + (cfg.jump_per_m + cfg.jump_per_m2 * z) * z
+        lim = cfg.edge_factor * jump
+        return valid & (z - z_near > lim) & (z_far - z > lim)
+
+    def _learn(self, z: np.ndarray, thr: np.ndarray, mask: np.ndarray, protect: np.ndarray) -> None:
+        """Update the learnt background around the person's ``mask``.
+
+        ``protect`` (the person-sized components) is never absorbed by staying unchanged: a
+        person standing still away from the current mask must stay a candidate.
+        """
+        cfg = self.config
+        frozen = mask
+        near = protect.copy()
+        if mask.any():
+            if cfg.freeze_dilate_px > 0:
+                k = 2 * cfg.freeze_dilate_px + 1
+                frozen = cv2.dilate(mask.view(np.uint8), np.ones((k, k), np.uint8)).view(bool)
+            rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+            margin = self._pixels_at_person(cfg.near_margin_m)
+            near[
+                max(rows[0] - margin, 0) : rows[-1] + margin + 1,
+                max(cols[0] - margin, 0) : cols[-1] + margin + 1,
+            ] = True
+        self.background.learn(z, frozen, near, thr)
+
+    def _clean(self, mask, z, valid, edge, candidate) -> np.ndarray:
+        """Give the pixels left out of the components a side.
+
+        Edge pixels (candidates only) join the mask where they continue a neighbour in it
+        without a depth jump, for ``edge_rounds`` rounds (the band is two pixels wide). Depth
+        cameras also lose pixels along edges and in specks, and the person's own are part of its
+        silhouette: an unmeasured pixel joins the mask when, in the 3x3 window around it, the
+        mask's pixels outnumber the other measured ones by ``fill_ratio``: inside the outline
+        they do, just outside it they do not.
+        """
+        cfg = self.config
+        m = mask.copy()
+        if cfg.open_mask:
+            m = cv2.morphologyEx(m.view(np.uint8), cv2.MORPH_OPEN, _CROSS3).view(bool)
+        pending = edge & candidate & ~m
+        if pending.any():
+            jump = cfg.jump_base_m + (cfg.jump_per_m + cfg.jump_per_m2 * z) * z
+            for _ in range(cfg.edge_rounds):
+                add = np.zeros_like(m)
+                for dst, src in _NEIGHBOUR_SLICES:
+                    add[dst] |= m[src] & (np.abs(z[dst] - z[src]) < jump[dst])
+                add &= pending
+                if not add.any():
+                    break
+                m |= add
+                pending &= ~add
+        decided = valid & ~(edge & ~m)
+        other = (decided & ~m).astype(np.float32)
+        for _ in range(cfg.fill_rounds):
+            person = cv2.boxFilter(m.astype(np.float32), -1, (3, 3), normalize=False)
+            rest = cv2.boxFilter(other, -1, (3, 3), normalize=False)
+            m = m | (~valid & (person > cfg.fill_ratio * rest))
+        return m
 
 
 def _background_frames(background) -> np.ndarray | None:
