@@ -27,6 +27,11 @@ DEPTH_CMAP = "PuBu"
 #: Percentiles of the valid depths that set the colour range when none is given: robust to
 #: the few flying pixels and far wall pixels that would otherwise squash the person's range.
 RANGE_PERCENTILES = (2.0, 98.0)
+#: Percentiles are taken of every this-many-th pixel: a colour range needs no more, and video
+#: rendering must stay fast at 640x480.
+PERCENTILE_STRIDE = 4
+#: Every depth a uint16 image can hold, millimetres (the domain of the colour lookup tables).
+_ALL_DEPTHS_MM = np.arange(65536, dtype=np.float32)
 #: Smallest colour range, so that a flat target does not blow its noise up to the whole map.
 MIN_SPAN_MM = 300.0
 #: With a mask, only its pixels within this distance of their median depth set the range:
@@ -81,7 +86,7 @@ def depth_range_mm(depth_mm: np.ndarray, mask: np.ndarray | None = None) -> tupl
     if mask is not None and np.any(valid & mask):
         depths = depth_mm[valid & mask]
         depths = depths[np.abs(depths.astype(np.float64) - np.median(depths)) <= FOREGROUND_WINDOW_MM]
-    near, far = np.percentile(depths, RANGE_PERCENTILES)
+    near, far = np.percentile(depths[::PERCENTILE_STRIDE], RANGE_PERCENTILES)
     if far - near < MIN_SPAN_MM:
         mid = 0.5 * (near + far)
         near, far = mid - MIN_SPAN_MM / 2, mid + MIN_SPAN_MM / 2
@@ -136,6 +141,8 @@ def depth_to_rgb(
     depth_mm = np.asarray(depth_mm)
     if depth_mm.ndim != 2:
         raise ValueError(f"depth_mm has shape {depth_mm.shape}, expected (H, W)")
+    if depth_mm.dtype != np.uint16:
+        depth_mm = np.clip(np.nan_to_num(depth_mm), 0, 65535).astype(np.uint16)
     if mask is not None:
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != depth_mm.shape:
@@ -144,16 +151,18 @@ def depth_to_rgb(
         auto_near, auto_far = depth_range_mm(depth_mm, mask)
         near_mm = auto_near if near_mm is None else near_mm
         far_mm = auto_far if far_mm is None else far_mm
-    valid = depth_mm > 0
-    out = np.zeros(depth_mm.shape + (3,), dtype=np.uint8)
-    fg = valid if mask is None else valid & mask
-    out[fg] = depth_colours(depth_mm[fg], near_mm, far_mm)
-    if mask is not None:
-        bg = valid & ~mask
-        if np.any(bg):
-            d = depth_mm[bg].astype(np.float32)
-            lo, hi = np.percentile(d, RANGE_PERCENTILES)
-            frac = np.clip((d - lo) / max(hi - lo, 1.0), 0.0, 1.0)
-            grey = BACKGROUND_GREY[0] + frac * (BACKGROUND_GREY[1] - BACKGROUND_GREY[0])
-            out[bg] = np.round(grey).astype(np.uint8)[:, None]
-    return out
+    # One lookup per pixel in a table over every uint16 depth (the foreground's colours, then the
+    # scene's greys): much faster than computing colours of boolean-selected pixels.
+    fg_lut = depth_colours(_ALL_DEPTHS_MM, near_mm, far_mm)
+    fg_lut[0] = 0
+    if mask is None:
+        return fg_lut.take(depth_mm, axis=0)
+    bg = (depth_mm > 0) & ~mask
+    grey = np.zeros(len(_ALL_DEPTHS_MM), dtype=np.uint8)
+    if np.any(bg):
+        lo, hi = np.percentile(depth_mm[bg][::PERCENTILE_STRIDE], RANGE_PERCENTILES)
+        frac = np.clip((_ALL_DEPTHS_MM - lo) / max(hi - lo, 1.0), 0.0, 1.0)
+        grey = np.round(BACKGROUND_GREY[0] + frac * (BACKGROUND_GREY[1] - BACKGROUND_GREY[0])).astype(np.uint8)
+        grey[0] = 0
+    lut = np.concatenate([fg_lut, np.repeat(grey[:, None], 3, axis=1)])
+    return lut.take(depth_mm.astype(np.int32) | (bg.astype(np.int32) << 16), axis=0)
