@@ -114,3 +114,13 @@ def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         save_sequence_npz(seq, path)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_written_file_has_the_usual_permissions(tmp_path, tiny):
+    import os
+
+    path = tmp_path / "seq.npz"
+    save_sequence_npz(tiny, path)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (path.stat().st_mode & 0o777) == (0o666 & ~umask)
