@@ -37,7 +37,8 @@ PIXEL_SCALE = 0.0035
 INTRINSICS = Intrinsics(1.0 / PIXEL_SCALE, 1.0 / PIXEL_SCALE, 160.0, 120.0)
 ITOP_FPS = 30.0
 
-#: ITOP's joint order (index in the labels file), the subject's own left and right.
+#: ITOP's joint order (index in the labels file), as public ITOP readers list it; "R"/"L" taken
+#: as the subject's own right and left.
 ITOP_JOINTS: tuple[str, ...] = (
     "head", "neck", "right_shoulder", "left_shoulder", "right_elbow", "left_elbow",
     "right_hand", "left_hand", "torso", "right_hip", "left_hip", "right_knee", "left_knee",
