@@ -75,6 +75,27 @@ def _as_detections(detections) -> np.ndarray:
     return d
 
 
+def _checked_frame(depth_mm, mask) -> tuple[np.ndarray, np.ndarray]:
+    """The frame as contiguous uint16 depth and bool mask, or InputError.
+
+    A float depth image holding NaN, infinity or values outside 0..65535 would be cast to
+    uint16 garbage (NaN becomes 0 or any number, -1 becomes 65535) and tracked silently.
+    """
+    depth = np.asarray(depth_mm)
+    m = np.asarray(mask)
+    if depth.ndim != 2:
+        raise InputError("depth_mm", f"shape {depth.shape}, expected (H, W) millimetres")
+    if m.shape != depth.shape:
+        raise InputError("mask", f"shape {m.shape}, expected {depth.shape} like the depth image")
+    if depth.dtype != np.uint16:
+        if depth.dtype.kind not in "fiub":
+            raise InputError("depth_mm", f"dtype {depth.dtype}, expected uint16 millimetres")
+        if depth.size and not (np.isfinite(depth).all() and depth.min() >= 0 and depth.max() <= 65535):
+            raise InputError("depth_mm", "holds NaN, infinite or out-of-range values, expected uint16 millimetres "
+                             "(0 = no measurement)")
+    return np.ascontiguousarray(depth, dtype=np.uint16), np.ascontiguousarray(m, dtype=bool)
+
+
 class Tracker:
     """Ray-constrained articulated ICP (Ganapathi et al. 2012, sections 3-4).
 
@@ -251,8 +272,7 @@ class Tracker:
         timing = c.timing
         timings: dict = {}
         t0 = perf_counter()
-        depth_mm = np.ascontiguousarray(depth_mm, dtype=np.uint16)
-        mask = np.ascontiguousarray(mask, dtype=bool)
+        depth_mm, mask = _checked_frame(depth_mm, mask)
         fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
