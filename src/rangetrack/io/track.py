@@ -102,6 +102,8 @@ def load_track_npz(path: str | os.PathLike) -> Track:
     if joints.ndim != 3 or joints.shape[1:] != (N_JOINTS, 3):
         raise InputError(path, f"joints has {describe(joints)}, expected (T, {N_JOINTS}, 3)")
     require_dtype(path, "joints", joints, "f", "float64")
+    if np.isinf(joints).any():
+        raise InputError(path, "joints holds infinite values, expected finite metres (NaN before the person is found)")
     t = joints.shape[0]
     check_joint_names(data["joint_names"], path)
     for key, kinds, expected in (("scale", "f", "float64"), ("proposal", "iu", "int16"), ("objective", "f", "float64")):
