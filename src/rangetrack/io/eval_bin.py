@@ -350,7 +350,9 @@ class EvalSequence(Sequence):
                 t = start + k
                 self._check(rec, t)
                 p = rec["points"].astype(np.float64)
-                z = np.where(self._valid(p), p @ self.fit.cam_from_data[2], 0.0)
+                # NaN/inf pixels are invalid and dropped by the where; their product would warn
+                with np.errstate(invalid="ignore"):
+                    z = np.where(self._valid(p), p @ self.fit.cam_from_data[2], 0.0)
                 if z.min() < 0:
                     # a pixel behind the camera breaks the fitted axes: refuse, never flip silently
                     raise InputError(self.path, f"record {t} has points with negative depth under the fitted axes")
