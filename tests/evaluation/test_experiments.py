@@ -88,7 +88,6 @@ def test_results_are_consistent(quick_run):
 
 
 def test_numbers_agree_with_rangetrack_eval(quick_run, bench, capsys):
-    pytest.importorskip("rangetrack.cli.cmd_eval")  # the tracker's part, landing separately
     _, r = quick_run
     capsys.readouterr()
     for entry, row in zip(load_benchmark(bench, "test"), r["per_sequence"]):

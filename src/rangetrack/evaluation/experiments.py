@@ -63,6 +63,7 @@ class Plan:
     recall, precision : the grid of the detector study
     thresholds_m : distance thresholds of Fig. 4's accuracy curve (metres)
     timing_sequences, timing_frames : the part of the set timed for Fig. 5 left
+    timing_repeats : every timed run is repeated this often, each frame's fastest repeat kept
     resolutions : (width, height) of the scaling study, largest first rendered
     scaling_frames : frames of the scaling study's sequence
     points : ``max_points`` values of the scaling study
@@ -76,6 +77,7 @@ class Plan:
     thresholds_m: tuple = tuple(round(0.01 * k, 2) for k in range(2, 21))
     timing_sequences: int | None = None
     timing_frames: int | None = 150
+    timing_repeats: int = 3
     resolutions: tuple = ((640, 480), (320, 240), (160, 120))
     scaling_frames: int = 90
     points: tuple = (50, 100, 200, 400, 800, 1600)
@@ -84,8 +86,8 @@ class Plan:
 
 FULL_PLAN = Plan()
 QUICK_PLAN = Plan(max_sequences=3, frames=50, recall=(0.0, 0.5, 1.0), precision=(0.0, 0.5, 1.0),
-                  timing_sequences=1, timing_frames=50, resolutions=((320, 240), (160, 120)),
-                  scaling_frames=20, points=(100, 400))  # fmt: skip
+                  timing_sequences=1, timing_frames=50, timing_repeats=2,
+                  resolutions=((320, 240), (160, 120)), scaling_frames=20, points=(100, 400))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -213,18 +215,36 @@ def loss_episodes(frame_error_m: np.ndarray, threshold_m: float = THRESHOLD_M) -
 
 
 # ---------------------------------------------------------------------------------------- timing
-def _time_track(seq: ArraySequence, config: TrackerConfig) -> tuple[float, dict[str, float], int]:
-    """Step through ``seq`` once; return the seconds spent in ``step``, the per-stage seconds, frames."""
-    tracker = Tracker(config, seq.intrinsics)
+def _time_track(seq: ArraySequence, config: TrackerConfig, repeats: int = 1) -> tuple[np.ndarray, dict, np.ndarray]:
+    """Step through ``seq`` ``repeats`` times; keep each frame's fastest repeat.
+
+    The tracker is deterministic, so every repeat does the same work on a frame; the fastest of
+    them is the frame's cost without the pre-emptions of a shared machine.
+
+    Returns
+    -------
+    seconds : ndarray (T,) float, spent in ``Tracker.step`` on each frame (fastest repeat)
+    stages : dict stage -> seconds summed over the frames (each frame's fastest repeat)
+    joints : ndarray (T, 15, 3), the track (as :func:`rangetrack.tracker.track_sequence` gives it)
+    """
+    best = np.full(len(seq), np.inf)
+    best_stages: list[dict] = [{} for _ in range(len(seq))]
+    joints = []
+    for _ in range(repeats):
+        tracker = Tracker(config, seq.intrinsics)
+        joints = []
+        for t in range(len(seq)):
+            t0 = perf_counter()
+            pose = tracker.step(seq.depth_mm[t], seq.mask[t])
+            dt = perf_counter() - t0
+            joints.append(pose.joints)
+            if dt < best[t]:
+                best[t], best_stages[t] = dt, pose.timings
     stages: dict[str, float] = {}
-    total = 0.0
-    for t in range(len(seq)):
-        t0 = perf_counter()
-        pose = tracker.step(seq.depth_mm[t], seq.mask[t])
-        total += perf_counter() - t0
-        for k, v in pose.timings.items():
+    for st in best_stages:
+        for k, v in st.items():
             stages[k] = stages.get(k, 0.0) + v
-    return total, stages, len(seq)
+    return best, stages, np.asarray(joints)
 
 
 def _warm_up(seq: ArraySequence, config: TrackerConfig) -> None:
@@ -247,11 +267,13 @@ class _OneThread:
         self._cv2.setNumThreads(self._n)
 
 
-def timing_pass(seqs: list[ArraySequence], variants: dict[str, TrackerConfig], progress: bool = True) -> dict:
+def timing_pass(seqs: list[ArraySequence], variants: dict[str, TrackerConfig], repeats: int = 3,
+                progress: bool = True) -> dict:  # fmt: skip
     """Fig. 5 left: milliseconds per frame of each stage and frames per second, one thread.
 
-    Each variant runs twice over ``seqs``: with per-stage timing (``config.timing``) for the
-    stage times, and untimed (the fused kernel) for frames per second.
+    Each variant runs over ``seqs`` with per-stage timing (``config.timing``) for the stage
+    times, and untimed (the fused kernel) for frames per second; each ``repeats`` times, keeping
+    each frame's fastest repeat.
     """
     from tqdm import tqdm  # noqa: PLC0415
 
@@ -263,14 +285,15 @@ def timing_pass(seqs: list[ArraySequence], variants: dict[str, TrackerConfig], p
             sec, frames = 0.0, 0
             stages: dict[str, float] = {}
             for seq in seqs:
-                _, st, n = _time_track(seq, replace(config, timing=True))
+                _, st, _ = _time_track(seq, replace(config, timing=True), repeats)
                 for k, v in st.items():
                     stages[k] = stages.get(k, 0.0) + v
-                s, _, _ = _time_track(seq, config)
-                sec, frames = sec + s, frames + n
+                dt, _, _ = _time_track(seq, config, repeats)
+                sec, frames = sec + float(dt.sum()), frames + len(seq)
             stage_ms[name] = {k: 1e3 * stages.get(k, 0.0) / frames for k in STAGES}
             fps[name] = frames / sec
-    return {"stage_ms": stage_ms, "fps": fps, "frames": frames, "cpu": _cpu_name(), "threads": 1}
+    return {"stage_ms": stage_ms, "fps": fps, "frames": frames, "repeats": repeats, "cpu": _cpu_name(),
+            "threads": 1}
 
 
 def _cpu_name() -> str:
@@ -339,21 +362,14 @@ def scaling_pass(entries: list[Entry], plan: Plan, progress: bool = True) -> dic
                                           disable=not progress):  # fmt: skip
             factor = source.width // w
             seq = subsample(source, factor)
-            sec, _, n = _time_track(seq, config)
-            acc = _track_accuracy(seq, config)
-            row = {"fps": n / sec, "accuracy": acc}
+            dt, _, joints = _time_track(seq, config, plan.timing_repeats)
+            acc = metrics.accuracy(metrics.joint_errors(joints, seq.joints), THRESHOLD_M)
+            row = {"fps": len(seq) / float(dt.sum()), "accuracy": acc}
             if kind == "resolution":
                 out["resolution"].append({"width": seq.width, "height": seq.height, **row})
             else:
                 out["points"].append({"max_points": config.max_points, **row})
     return out
-
-
-def _track_accuracy(seq: ArraySequence, config: TrackerConfig) -> float:
-    from ..tracker import track_sequence  # noqa: PLC0415
-
-    track = track_sequence(seq, config)
-    return metrics.accuracy(metrics.joint_errors(track.joints, seq.joints), THRESHOLD_M)
 
 
 # ---------------------------------------------------------------------------------------- the run
@@ -459,7 +475,7 @@ def run_experiments(data_dir: str | os.PathLike, out_dir: str | os.PathLike, spl
     timed = entries[: plan.timing_sequences]
     timing_seqs = [seqs[e.name].subsequence(0, min(len(seqs[e.name]), plan.timing_frames or len(seqs[e.name])))
                    for e in timed]  # fmt: skip
-    fig5_timing = timing_pass(timing_seqs, variants, progress)
+    fig5_timing = timing_pass(timing_seqs, variants, plan.timing_repeats, progress)
     fig5_timing["sequences"] = [e.name for e in timed]
     scaling = scaling_pass(entries, plan, progress)
 

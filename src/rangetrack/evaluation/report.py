@@ -243,7 +243,9 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
         "",
         f"Measured in a separate single-threaded pass after the accuracy jobs, on {timing['frames']} frames "
         f"({', '.join(timing['sequences'])}); stage times from a run with per-stage timing (the stages run "
-        "as separate kernel calls), frames per second from an untimed run (load and JIT warm-up excluded). "
+        "as separate kernel calls), frames per second from an untimed run (load and JIT warm-up excluded); "
+        f"each run {timing['repeats']} times, keeping each frame's fastest repeat (the tracker is deterministic, "
+        "so the repeats differ only by the machine's other load). "
         "`proposals` is the jump proposal's whole optimisation; the projections are `links`, `collision`, "
         "`silhouette`, `zsurface`.",
         "",
@@ -302,7 +304,7 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
     md += [
         "## Scaling: frames per second against resolution and sampled points",
         "",
-        f"Single-threaded, full tracker, on {scaling['source']}. Resolutions are nearest-neighbour "
+        f"Single-threaded, full tracker, on {scaling['source']} (timed as in Fig. 5 left). Resolutions are nearest-neighbour "
         "subsamplings of one rendering (intrinsics rescaled exactly); the point budget is the "
         "`max_points` parameter at "
         f"{scaling['points_resolution']}. Accuracy is given beside the speed (deterministic).",
