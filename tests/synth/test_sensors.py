@@ -13,6 +13,7 @@ from rangetrack.synth.sensors import (
     KINECT_SUBPIXEL,
     kinect_measure,
     kinect_sigma,
+    kinect_step,
     make_sensor,
     tof_measure,
     tof_sigma,
@@ -36,7 +37,8 @@ def test_kinect_noise_on_a_flat_wall_matches_sigma(z):
     # Every value lies on the disparity grid (1/8 px at 580 px, 7.5 cm), up to mm rounding.
     d8 = KINECT_FOCAL_NATIVE * KINECT_BASELINE * KINECT_SUBPIXEL / np.unique(s)
     assert np.abs(d8 - np.round(d8)).max() < 0.05
-    step = z * z / (KINECT_FOCAL_NATIVE * KINECT_BASELINE * KINECT_SUBPIXEL)
+    step = float(kinect_step(z))
+    assert step == pytest.approx(z * z / (KINECT_FOCAL_NATIVE * KINECT_BASELINE * KINECT_SUBPIXEL))
     gaps = np.diff(np.unique(s))
     assert np.median(gaps) == pytest.approx(step, rel=0.1)
     holes = 1.0 - s.size / (8 * 240 * 320)

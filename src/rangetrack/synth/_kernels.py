@@ -231,3 +231,97 @@ def projector_shadow(depth_z, depth_proj, fx, cx, baseline, tol_abs, tol_rel, sh
             zp = max(depth_proj[v, i0], depth_proj[v, i0 + 1])
             if z > zp + tol_abs + tol_rel * z:
                 shadow[v, u] = True
+
+
+@numba.njit(cache=True)
+def _jump(a, b, abs_m, rel):
+    """+1 if depth ``a`` is behind a jump to ``b``, -1 in front of it, 0 no jump."""
+    if abs(a - b) > abs_m + rel * min(a, b):
+        return 1 if a > b else -1
+    return 0
+
+
+@numba.njit(cache=True)
+def edge_sides(z, abs_m, rel, side):
+    """Per pixel, +1 on the far side of a depth jump to a 4-neighbour, -1 on the near side, else 0.
+
+    Far wins when a pixel is both (a thin sliver between two surfaces).
+
+    Parameters
+    ----------
+    z : (H, W) float64, metres (finite)
+    abs_m, rel : a jump is larger than abs_m + rel * the nearer depth
+    side : (H, W) int8, out
+    """
+    height, width = z.shape
+    side[:, :] = 0
+    for v in range(height):
+        for u in range(width):
+            a = z[v, u]
+            s = 0
+            if v > 0:
+                s = _jump(a, z[v - 1, u], abs_m, rel)
+            if s != 1 and v + 1 < height:
+                s = max(s, _jump(a, z[v + 1, u], abs_m, rel)) if s != 0 else _jump(a, z[v + 1, u], abs_m, rel)
+            if s != 1 and u > 0:
+                s = max(s, _jump(a, z[v, u - 1], abs_m, rel)) if s != 0 else _jump(a, z[v, u - 1], abs_m, rel)
+            if s != 1 and u + 1 < width:
+                s = max(s, _jump(a, z[v, u + 1], abs_m, rel)) if s != 0 else _jump(a, z[v, u + 1], abs_m, rel)
+            side[v, u] = s
+
+
+@numba.njit(cache=True)
+def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_coef, fb, subpixel,
+                  p_far, p_near, p_around, abs_m, rel, depth_mm):
+    """The Kinect v1 model per pixel (see :mod:`.sensors`): noise, disparity grid, dropouts.
+
+    Parameters
+    ----------
+    z_true : (H, W) float64, metres, inf where nothing (replaced by 1e3 for edge tests)
+    shadow, speckle : (H, W) bool, projector shadow, speckle holes
+    noise : (H, W) float32, standard normal draws; uniform : (H, W) float32 in [0, 1)
+    z_min, z_max : range limits, metres
+    sigma_coef : axial noise sigma = sigma_coef z^2; fb : focal (px) x baseline (m);
+    subpixel : disparity steps per pixel
+    p_far, p_near, p_around : dropout probability behind an edge, in front of it, and beside a
+        pixel behind an edge
+    abs_m, rel : an edge is a jump larger than abs_m + rel z
+    depth_mm : (H, W) uint16, out
+    """
+    height, width = z_true.shape
+    z = np.empty((height, width))
+    for v in range(height):
+        for u in range(width):
+            zt = z_true[v, u]
+            z[v, u] = zt if zt < 1e3 else 1e3
+    side = np.empty((height, width), dtype=np.int8)
+    edge_sides(z, abs_m, rel, side)
+    for v in range(height):
+        for u in range(width):
+            depth_mm[v, u] = 0
+            zt = z[v, u]
+            if zt < z_min or zt > z_max or shadow[v, u] or speckle[v, u]:
+                continue
+            if side[v, u] == 1:
+                p = p_far
+            elif side[v, u] == -1:
+                p = p_near
+            else:
+                p = 0.0
+                for vv in range(max(v - 1, 0), min(v + 2, height)):
+                    for uu in range(max(u - 1, 0), min(u + 2, width)):
+                        if side[vv, uu] == 1:
+                            p = p_around
+            if uniform[v, u] < p:
+                continue
+            sigma = sigma_coef * zt * zt
+            step = zt * zt / (subpixel * fb)
+            var = sigma * sigma - step * step / 12.0
+            zn = zt + noise[v, u] * math.sqrt(var if var > 0.0 else 0.0)
+            if zn <= 0.0:
+                continue
+            d = math.floor(fb / zn * subpixel + 0.5) / subpixel
+            if d <= 0.0:
+                continue
+            mm = math.floor(fb / d * 1000.0 + 0.5)
+            depth_mm[v, u] = min(mm, 65535.0)

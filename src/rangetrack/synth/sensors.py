@@ -26,6 +26,7 @@ import numpy as np
 
 from ..camera import Intrinsics, kinect_v1_intrinsics
 from ..errors import InputError
+from . import _kernels
 
 SensorName = Literal["kinect", "tof"]
 
@@ -105,44 +106,9 @@ def kinect_step(z_m: np.ndarray) -> np.ndarray:
     return z * z / (KINECT_SUBPIXEL * KINECT_FOCAL_NATIVE * KINECT_BASELINE)
 
 
-def kinect_quantise(z_m: np.ndarray) -> np.ndarray:
-    """Depth rounded to the Kinect's disparity grid (1/8 pixel at 580 px, 7.5 cm baseline)."""
-    fb = KINECT_FOCAL_NATIVE * KINECT_BASELINE
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.round(fb / z_m * KINECT_SUBPIXEL) / KINECT_SUBPIXEL
-        return np.where(d > 0, fb / d, 0.0)
-
-
 def tof_sigma(r_m: np.ndarray) -> np.ndarray:
     """ToF noise along the ray, sigma in metres at range ``r_m``."""
     return TOF_SIGMA[0] + TOF_SIGMA[1] * np.asarray(r_m, dtype=np.float64) ** 2
-
-
-def depth_edges(z: np.ndarray, abs_m: float = 0.05, rel: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
-    """Pixels beside a depth jump larger than ``abs_m + rel * z`` (4-neighbourhood).
-
-    Parameters
-    ----------
-    z : ndarray (H, W) float64, metres, inf for no surface
-
-    Returns
-    -------
-    far_side, near_side : ndarray (H, W) bool
-        The pixel behind the jump (background side) and the one in front of it.
-    """
-    zz = np.where(np.isfinite(z), z, 1e3)
-    far = np.zeros(z.shape, dtype=bool)
-    near = np.zeros(z.shape, dtype=bool)
-    for a, b, sa, sb in (
-        (zz[1:], zz[:-1], np.s_[1:], np.s_[:-1]),
-        (zz[:, 1:], zz[:, :-1], np.s_[:, 1:], np.s_[:, :-1]),
-    ):
-        big = np.abs(a - b) > abs_m + rel * np.minimum(a, b)
-        far[sa] |= big & (a > b)
-        far[sb] |= big & (b > a)
-        near[sa] |= big & (a < b)
-        near[sb] |= big & (b < a)
-    return far, near
 
 
 def _to_mm(z_m: np.ndarray, valid: np.ndarray) -> np.ndarray:
@@ -166,22 +132,21 @@ def kinect_measure(
     -------
     depth_mm : ndarray (H, W) uint16, 0 = no measurement
     """
-    valid = np.isfinite(z_true) & (z_true >= KINECT_RANGE[0]) & (z_true <= KINECT_RANGE[1]) & ~shadow
-    z = np.where(valid, z_true, 1.0)
-    pre = np.sqrt(np.maximum(kinect_sigma(z) ** 2 - kinect_step(z) ** 2 / 12.0, 0.0))
-    z_noisy = kinect_quantise(z + rng.standard_normal(z.shape, dtype=np.float32) * pre)
+    h, w = z_true.shape
+    noise = rng.standard_normal((h, w), dtype=np.float32)
+    uniform = rng.random((h, w), dtype=np.float32)
+    seeds = (rng.random((h, w), dtype=np.float32) < sensor.speckle_rate).astype(np.uint8)
+    speckle = cv2.dilate(seeds, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))).astype(bool)
+    out = np.empty((h, w), dtype=np.uint16)
     # The correlation window fails mostly on the far side of an edge, where part of it sees
     # the occluder; the near side keeps most of its pixels.
-    far, near = depth_edges(z_true)
-    around = cv2.dilate(far.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~near
-    u = rng.random(z.shape, dtype=np.float32)
-    p = np.where(far, sensor.edge_dropout, np.where(near, 0.25 * sensor.edge_dropout,
-                                                    np.where(around, 0.3 * sensor.edge_dropout, 0.0)))  # fmt: skip
-    drop = u < p
-    seeds = (rng.random(z.shape, dtype=np.float32) < sensor.speckle_rate).astype(np.uint8)
-    speckle = cv2.dilate(seeds, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))).astype(bool)
-    valid &= ~drop & ~speckle & (z_noisy > 0)
-    return _to_mm(z_noisy, valid)
+    p = sensor.edge_dropout
+    _kernels.kinect_pixels(
+        np.ascontiguousarray(z_true, dtype=np.float64), np.ascontiguousarray(shadow, dtype=np.bool_),
+        noise, uniform, speckle, KINECT_RANGE[0], KINECT_RANGE[1], KINECT_SIGMA_COEF,
+        KINECT_FOCAL_NATIVE * KINECT_BASELINE, KINECT_SUBPIXEL, p, 0.25 * p, 0.3 * p, 0.05, 0.02, out,
+    )  # fmt: skip
+    return out
 
 
 def tof_measure(z_true: np.ndarray, sensor: SensorModel, rng: np.random.Generator) -> np.ndarray:
@@ -203,8 +168,9 @@ def tof_measure(z_true: np.ndarray, sensor: SensorModel, rng: np.random.Generato
     z = np.where(finite, z_true, TOF_RANGE[1] * 2)
     z_near = cv2.erode(z, np.ones((3, 3), np.uint8))
     z_far = cv2.dilate(z, np.ones((3, 3), np.uint8))
-    far, near = depth_edges(z_true, abs_m=0.1, rel=0.0)
-    flying = (far | near) & (rng.random(z.shape, dtype=np.float32) < sensor.flying_rate)
+    side = np.empty(z.shape, dtype=np.int8)
+    _kernels.edge_sides(np.ascontiguousarray(z), 0.1, 0.0, side)
+    flying = (side != 0) & (rng.random(z.shape, dtype=np.float32) < sensor.flying_rate)
     mix = rng.random(z.shape)
     z = np.where(flying, mix * z_near + (1 - mix) * z_far, z)
     r = z / ray_z

@@ -1,0 +1,75 @@
+"""Speed of the synthetic sequence generator.
+
+Prints, per sensor and resolution, the frames per second of the whole per-frame pipeline
+(ray casting, projector shadow, sensor model, masks) and of the ray caster alone, then renders
+the benchmark set (``rangetrack synth --benchmark``) and prints its time and size.
+
+    .venv/bin/python benchmarks/bench_synth.py [--frames 120] [--no-set] [--out out/bench_synth]
+
+Single-threaded kernels; numba compilation is excluded by a warm-up. The machine may be
+shared: the figures are wall-clock, so run it when the machine is quiet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rangetrack.synth import make_sequence
+from rangetrack.synth.benchmark import write_benchmark
+from rangetrack.synth.body import Subject, body_primitives
+from rangetrack.synth.motions import PROCEDURAL
+from rangetrack.synth.render import Scene, place_camera, render_depth, scene_primitives
+from rangetrack.synth.sensors import make_sensor
+
+
+def raycast_fps(sensor: str, resolution, frames: int) -> float:
+    """Frames per second of the camera ray cast alone (one image per frame)."""
+    model = make_sensor(sensor, resolution)
+    rng = np.random.default_rng(0)
+    subject = Subject.random(rng)
+    points = PROCEDURAL["tennis_swing"].points(frames, 30.0, rng, subject.height)
+    kinds, params = body_primitives(points, subject)
+    scene = Scene.random(points, rng)
+    pose = place_camera(points, model.intrinsics, model.width, model.height, rng)
+    kinds, params_cam = scene_primitives(kinds, params, scene, pose)
+    render_depth(kinds, params_cam[0], model.intrinsics, model.width, model.height)
+    start = time.perf_counter()
+    for t in range(frames):
+        render_depth(kinds, params_cam[t], model.intrinsics, model.width, model.height)
+    return frames / (time.perf_counter() - start)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=120)
+    ap.add_argument("--no-set", action="store_true", help="skip rendering the benchmark set")
+    ap.add_argument("--out", default="out/bench_synth", help="folder for the benchmark set")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    print(f"cpus: {os.cpu_count()}, load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    make_sequence("wave", frames=2, seed=0, resolution=(160, 120))  # numba warm-up
+    make_sequence("wave", frames=2, seed=0, sensor="tof")
+    for sensor, res in (("kinect", (320, 240)), ("kinect", (640, 480)), ("tof", (176, 144))):
+        start = time.perf_counter()
+        seq = make_sequence("tennis_swing", frames=args.frames, seed=1, sensor=sensor, resolution=res)
+        full = len(seq) / (time.perf_counter() - start)
+        cast = raycast_fps(sensor, res, args.frames)
+        print(f"{sensor:6s} {res[0]}x{res[1]}: {full:7.1f} frames/s full pipeline, {cast:7.1f} frames/s ray cast only")
+    if not args.no_set:
+        start = time.perf_counter()
+        entries = write_benchmark(args.out, workers=args.workers)
+        elapsed = time.perf_counter() - start
+        size = sum(f.stat().st_size for f in Path(args.out).rglob("*.npz"))
+        frames = sum(e["frames"] for e in entries)
+        print(f"benchmark set: {len(entries)} sequences, {frames} frames, {size / 1e6:.1f} MB, "
+              f"{elapsed:.1f} s with {args.workers} workers ({frames / elapsed:.1f} frames/s incl. compression)")
+        print(f"load average after: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
