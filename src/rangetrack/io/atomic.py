@@ -8,6 +8,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
+from ..errors import InputError
+
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
@@ -20,10 +22,15 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     extension (NumPy's ``.npz``, imageio's ``.mp4``) behave as for the target.
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(
-        prefix=f".{target.stem}.", suffix=f".part{target.suffix}", dir=target.parent
-    )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(
+            prefix=f".{target.stem}.", suffix=f".part{target.suffix}", dir=target.parent
+        )
+    except OSError as exc:
+        raise InputError(
+            target, f"cannot be written in {target.parent}: {exc.strerror or exc}, expected a writable folder"
+        ) from None
     os.close(fd)
     tmp = Path(tmp_name)
     # mkstemp makes the file private (0600); a written result should get the usual mode.
