@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import signal
 import sys
+import threading
 
 from ..errors import InputError
 
@@ -36,15 +38,29 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status (2 for bad input, one line on stderr)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # A kill (SIGTERM) unwinds like Ctrl-C, so atomic writes remove their temporary files and
+    # commands that can save the work done so far get the chance to.
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _interrupt) if in_main else None
     try:
         status = args.func(args)
     except InputError as exc:
         print(f"rangetrack: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except OSError as exc:  # an output that cannot be written (no such folder, no permission, disk full)
+        print(f"rangetrack: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print("rangetrack: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
     return int(status or 0)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def run() -> None:  # pragma: no cover - console entry
