@@ -240,7 +240,7 @@ def bvh_text(skel: dict, frame_time_s: float) -> tuple[str, list[str]]:
         warnings.simplefilter("ignore", UserWarning)
         angles = {n: Rotation.from_matrix(skel["local"][n]).as_euler("ZXY", degrees=True) for n in order}
     t = len(skel["root"])
-    lines += ["MOTION", f"Frames: {t}", f"Frame Time: {frame_time_s:.8f}"]
+    lines += ["MOTION", f"Frames: {t}", f"Frame Time: {frame_time_s:.10f}"]
     motion = np.concatenate([skel["root"]] + [angles[n] for n in order], axis=1)
     return "\n".join(lines) + "\n", [_fmt(row) for row in motion]
 
