@@ -28,13 +28,14 @@ from rangetrack.segmentation import Segmenter, mask_iou
 
 
 def sequence_files(root: Path, split: str | None) -> list[Path]:
-    folder = root / split if split else root
+    """The split's files as listed by ``root/manifest.json`` (rangetrack synth --benchmark), else a glob."""
     manifest = root / "manifest.json"
     if split and manifest.exists():
-        listed = json.loads(manifest.read_text()).get(split)
-        if isinstance(listed, list) and listed and all(isinstance(x, str) for x in listed):
-            return [folder / Path(x).name for x in listed]
-    return sorted(folder.glob("*.npz"))
+        entries = json.loads(manifest.read_text()).get("sequences", [])
+        listed = [root / e["file"] for e in entries if e.get("split") == split and "file" in e]
+        if listed:
+            return listed
+    return sorted((root / split if split else root).glob("*.npz"))
 
 
 def segment_timed(seq: ArraySequence) -> tuple[np.ndarray, float]:

@@ -95,7 +95,9 @@ def oversized(stats: np.ndarray, shape: PersonShape, floor_known: bool) -> np.nd
         return (
             (_heights(stats, floor_known) > shape.max_height_m + 0.3)
             | (stats[:, LMAX] - stats[:, LMIN] > shape.max_width_m + 0.3)
-            | (stats[:, ZMAX] - stats[:, ZMIN] > shape.max_depth_m + 0.3)
+            # depth extent only when far beyond a person's: noisy pixels chained to the feet
+            # or hands stretch it, and a wall is too wide or too high anyway
+            | (stats[:, ZMAX] - stats[:, ZMIN] > 2.0 * shape.max_depth_m)
         )
 
 

@@ -106,7 +106,9 @@ class SegmenterConfig:
     freeze_dilate_px: int = 3
     """The background never learns within this many pixels of the person."""
     near_margin_m: float = 0.3
-    """... and never absorbs unchanged pixels within this margin around the person's bounding box."""
+    """... and never absorbs unchanged pixels within this margin around the person's bounding box ..."""
+    near_dz_m: float = 0.8
+    """... that are within this of the person's median depth."""
     min_valid_fraction: float = 0.001
     """Frames with fewer measured pixels than this fraction give an empty mask."""
     shape: PersonShape = field(default_factory=PersonShape)
@@ -234,7 +236,8 @@ class Segmenter:
 
         if self.last_mask is not None:
             overlap = np.bincount(comps.labels[self.last_mask], minlength=comps.n + 1).astype(np.float64)
-            overlap[too_big] = 0
+            # where the person was, a background revealed behind it overlaps the last mask too
+            overlap[too_big | ~self._at_depth(stats, self._person_z)] = 0
             best = int(np.argmax(overlap))
             # a static object taken for the person at the start is dropped as soon as something
             # person-sized is seen moving elsewhere
@@ -346,12 +349,12 @@ class Segmenter:
         else:
             mask = np.zeros(self.shape, bool)
 
+        if (mask & valid).any():
+            self._person_z = float(np.median(z[mask & valid]))
         if self.background.learning:
             whole = plausible(comps.stats, cfg.shape, self.floor is not None)
             self._learn(z, thr, mask, whole[comps.labels])
         self.last_mask = mask if mask.any() else None
-        if mask.any():
-            self._person_z = float(np.median(z[mask & valid])) if (mask & valid).any() else self._person_z
         return mask
 
     def _pixels_at_person(self, metres: float) -> int:
@@ -390,21 +393,23 @@ class Segmenter:
                 frozen = cv2.dilate(mask.view(np.uint8), np.ones((k, k), np.uint8)).view(bool)
             rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
             margin = self._pixels_at_person(cfg.near_margin_m)
-            near[
-                max(rows[0] - margin, 0) : rows[-1] + margin + 1,
-                max(cols[0] - margin, 0) : cols[-1] + margin + 1,
-            ] = True
+            box = (
+                slice(max(rows[0] - margin, 0), rows[-1] + margin + 1),
+                slice(max(cols[0] - margin, 0), cols[-1] + margin + 1),
+            )
+            # a missed limb is at the person's depth; the wall behind it is not
+            near[box] |= np.abs(z[box] - self._person_z) < cfg.near_dz_m
         self.background.learn(z, frozen, near, thr)
 
     def _clean(self, mask, z, valid, edge, candidate) -> np.ndarray:
         """Give the pixels left out of the components a side.
 
-        Edge pixels (candidates only) join the mask where they continue a neighbour in it
-        without a depth jump, for ``edge_rounds`` rounds (the band is two pixels wide). Depth
-        cameras also lose pixels along edges and in specks, and the person's own are part of its
-        silhouette: an unmeasured pixel joins the mask when, in the 3x3 window around it, the
-        mask's pixels outnumber the other measured ones by ``fill_ratio``: inside the outline
-        they do, just outside it they do not.
+        Mixed pixels (candidates only) join the mask where they continue a neighbour in it
+        without a depth jump, for ``edge_rounds`` rounds. Depth cameras also lose pixels along
+        edges and in specks, and the person's own are part of its silhouette: an unmeasured or
+        remaining mixed pixel joins the mask when, in the 3x3 window around it, the mask's
+        pixels outnumber the other measured ones by ``fill_ratio``: inside the outline they do,
+        just outside it they do not.
         """
         cfg = self.config
         m = mask.copy()
@@ -427,7 +432,7 @@ class Segmenter:
         for _ in range(cfg.fill_rounds):
             person = cv2.boxFilter(m.astype(np.float32), -1, (3, 3), normalize=False)
             rest = cv2.boxFilter(other, -1, (3, 3), normalize=False)
-            m = m | (~valid & (person > cfg.fill_ratio * rest))
+            m = m | (~decided & (person > cfg.fill_ratio * rest))
         return m
 
 
