@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from ..io import open_sequence, write_track
+import os
+import sys
+
+from ..io import Track, open_sequence, write_track
 from ..tracker import track_sequence
 from ._tracking import add_tracker_arguments, config_from_args
 
@@ -18,6 +21,21 @@ def register(sub) -> None:
 
 def run(args) -> int:
     seq = open_sequence(args.sequence)
-    track = track_sequence(seq, config_from_args(args), progress=not args.no_progress)
+    poses: list = []
+    try:
+        track = track_sequence(seq, config_from_args(args), progress=not args.no_progress, poses=poses)
+    except KeyboardInterrupt:
+        # Ctrl-C or SIGTERM (see rangetrack.cli.main): keep the frames tracked so far. The write
+        # is atomic, so a second interrupt during it leaves no file rather than a corrupt one.
+        n = len(poses)
+        if n == 0:
+            print(f"rangetrack: interrupted before the first frame; wrote nothing to {args.output}", file=sys.stderr)
+            return 130
+        partial = Track.from_frames([p.joints for p in poses], [p.scale for p in poses],
+                                    [p.proposal for p in poses], [p.objective for p in poses],
+                                    model_joints=[p.model_joints for p in poses])
+        write_track(partial, args.output, seq)
+        print(f"rangetrack: interrupted after {n} frames; wrote {n} frames to {os.fspath(args.output)}", file=sys.stderr)
+        return 130
     write_track(track, args.output, seq)
     return 0
