@@ -27,5 +27,7 @@ def run(args) -> int:
         "has_mask": seq.has_mask,
         "has_joints": seq.has_joints,
     }
-    print(json.dumps(summary))
+    # Readers that fit something (the EVAL reader's pinhole fit) report it here.
+    summary.update(getattr(seq, "reader_info", {}))
+    print(json.dumps(summary, default=float))
     return 0
