@@ -58,6 +58,11 @@ def validate_sequence_arrays(path, data: dict) -> ArraySequence:
         if mask.dtype not in (np.uint8, np.bool_):
             raise InputError(path, f"mask has dtype {mask.dtype}, expected uint8 or bool")
         mask = mask.astype(bool, copy=False)
+        # a mask of every pixel is no person's silhouette (an inverted or constant mask channel):
+        # tracked, it fits the body to the whole scene and gives a finite but meaningless track
+        full = np.flatnonzero(mask.reshape(t, -1).all(axis=1))
+        if full.size:
+            raise InputError(path, f"mask[{full[0]}] covers every pixel, expected the person's pixels only (inverted mask?)")
 
     joints = None
     if "joints" in data:
