@@ -168,6 +168,8 @@ class PngFolderSequence(Sequence):
                 if m.shape != self._shape:
                     raise InputError(self._mask_names[t], f"has shape {m.shape}, expected {self._shape} like the depth")
                 mask = m != 0
+                if mask.all():  # no person's silhouette: an inverted or constant mask (see sequence_npz)
+                    raise InputError(self._mask_names[t], "covers every pixel, expected the person's pixels only (inverted mask?)")
             joints = None
             if self.joints is not None:
                 joints = np.asarray(self.joints[t], dtype=np.float64)
