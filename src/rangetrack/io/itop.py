@@ -143,6 +143,8 @@ class ItopSequence(Sequence):
             mask = None
             if self.has_mask:
                 mask = np.asarray(self._labels["segmentation"][t]) >= 0
+                if mask.all():  # no person's silhouette (see sequence_npz)
+                    raise InputError(self.labels_path, f"segmentation[{t}] labels every pixel as the person, expected -1 on the background")
             joints = self._frame_joints(t) if self.has_joints else None
             yield Frame(index=t, depth_mm=depth, mask=mask, joints_gt=joints, timestamp_s=t / self.fps)
 
