@@ -83,8 +83,8 @@ def make_sequence(
         points = _face_forward(points)
     points = _turn(points, rng.uniform(-10.0, 10.0))
     body_kinds, body_params = body_primitives(points, subject)
-    scene = Scene.random(points, rng)
     pose = place_camera(points, model.intrinsics, model.width, model.height, rng)
+    scene = Scene.random(points, rng, camera_z=float(pose.centre_world[2]))
     kinds, params_cam = scene_primitives(body_kinds, body_params, scene, pose)
     feet_cam = pose.to_cam(points[:, [POINT_INDEX[n] for n in ("left_foot", "right_foot", "left_toe", "right_toe")]])
 

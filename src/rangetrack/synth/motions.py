@@ -85,13 +85,35 @@ class ProceduralMotion:
                 times.append(times[-1] + k.dt / speed)
                 poses.append(vec(k.pose))
         t = np.arange(frames) / fps
-        return PchipInterpolator(np.array(times), np.array(poses), axis=0)(t)
+        params = PchipInterpolator(np.array(times), np.array(poses), axis=0)(t)
+        return params + _sway(t, rng)
 
     def points(self, frames: int, fps: float, rng: np.random.Generator, height: float) -> np.ndarray:
         """Body points per frame: ndarray (frames, N_POINTS, 3), world frame (y up, floor y=0), metres."""
         params = self.params(frames, fps, rng)
         pts = points_from_angles(params, height)
         return ground_contact(pts, height, lift=params[:, PARAM_INDEX["lift"]])
+
+
+#: Amplitudes of the idle sway laid over every procedural motion (degrees; metres for root).
+SWAY = {"spine_bend": 2.0, "spine_side": 1.5, "spine_twist": 2.0, "head_pitch": 3.0, "head_yaw": 4.0,
+        "l_sh_flex": 3.0, "l_sh_abd": 2.0, "l_elbow": 3.0, "r_sh_flex": 3.0, "r_sh_abd": 2.0,
+        "r_elbow": 3.0, "root_x": 0.01, "root_z": 0.01}  # fmt: skip
+
+
+def _sway(t: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Small slow random movement (0.1-0.5 Hz sinusoids), so no pose is ever frozen.
+
+    It fades in over the first 0.3 s: frame 0 is exactly the reset pose.
+    """
+    out = np.zeros((t.size, len(PARAMS)))
+    fade = np.clip(t / 0.3, 0.0, 1.0)
+    for name, amp in SWAY.items():
+        freq = rng.uniform(0.1, 0.5, 2)
+        phase = rng.uniform(0, 2 * np.pi, 2)
+        wave = np.sin(2 * np.pi * freq[0] * t + phase[0]) + np.sin(2 * np.pi * freq[1] * t + phase[1])
+        out[:, PARAM_INDEX[name]] = 0.5 * amp * fade * wave
+    return out
 
 
 def _waves(side: str, n: int, period: float = 0.5) -> list:
@@ -240,12 +262,13 @@ def list_motions() -> list[str]:
 def bvh_points(path: str | os.PathLike, fps: float = 30.0) -> np.ndarray:
     """Body points of a BVH file resampled to ``fps``, standing on the floor y = 0.
 
-    The floor is the lowest sole height over the clip (2nd percentile, so a single glitch does
-    not lift it), soles estimated as the ankles minus the ankle height of the subject's size.
+    The floor is put under the body's own feet: a standing ankle is at the skeleton's ankle
+    height (:data:`.skeleton.PROPORTIONS`) above it. The standing ankle height is the 5th
+    percentile over the clip of the lower ankle (toe end sites are too noisy in mocap data).
 
     Returns
     -------
-    points_world : ndarray (T, N_POINTS, 3) float64, y up, metres, unscaled
+    points_world : ndarray (T, N_POINTS, 3) float64, y up, metres, the file's scale
     """
     from .skeleton import PROPORTIONS
 
@@ -253,14 +276,10 @@ def bvh_points(path: str | os.PathLike, fps: float = 30.0) -> np.ndarray:
     if not np.isfinite(pts).all():
         raise InputError(path, "BVH motion gives non-finite joint positions")
     P = POINT_INDEX
-    # Size from the first frame: the subject starts standing.
-    stature0 = pts[0, P["head_top"], 1] - min(pts[0, P["left_foot"], 1], pts[0, P["right_foot"], 1])
-    ankle_h = PROPORTIONS["ankle_height"] * stature0
-    soles = np.minimum(
-        np.minimum(pts[:, P["left_foot"], 1], pts[:, P["right_foot"], 1]) - ankle_h,
-        np.minimum(pts[:, P["left_toe"], 1], pts[:, P["right_toe"], 1]),
-    )
-    pts[:, :, 1] -= np.percentile(soles, 2)
+    ankle = np.percentile(np.minimum(pts[:, P["left_foot"], 1], pts[:, P["right_foot"], 1]), 5)
+    k = PROPORTIONS["ankle_height"]
+    stature = (pts[0, P["head_top"], 1] - ankle) / (1.0 - k)  # the subject starts standing
+    pts[:, :, 1] -= ankle - k * stature
     return pts
 
 

@@ -128,8 +128,13 @@ class Scene:
     params: np.ndarray
 
     @classmethod
-    def random(cls, points_world: np.ndarray, rng: np.random.Generator) -> "Scene":
-        """Floor, a back wall 0.8-2.5 m behind the subject's path and 0-3 boxes clear of it."""
+    def random(cls, points_world: np.ndarray, rng: np.random.Generator, camera_z: float | None = None,
+               max_wall_distance: float = 7.0) -> "Scene":  # fmt: skip
+        """Floor, a back wall 0.8-2.5 m behind the subject's path and 0-3 boxes clear of it.
+
+        With ``camera_z`` (the camera centre's world z) the wall comes no farther than
+        ``max_wall_distance`` from the camera, so it stays within a depth sensor's range.
+        """
         xz = points_world[:, :, [0, 2]].reshape(-1, 2)
         lo, hi = xz.min(0), xz.max(0)
         rows = []
@@ -139,6 +144,8 @@ class Scene:
         rows.append(floor)
         kinds.append(PLANE)
         wall_z = lo[1] - rng.uniform(0.8, 2.5)
+        if camera_z is not None:
+            wall_z = min(max(wall_z, camera_z - max_wall_distance), lo[1] - 0.5)
         wall = np.zeros(N_PARAMS)
         wall[0:4] = [0.0, 0.0, 1.0, wall_z]
         rows.append(wall)
