@@ -77,7 +77,7 @@ class PersonShape(NamedTuple):
     max_width_m: float = 2.2
     max_depth_m: float = 1.5
     min_area_m2: float = 0.08
-    max_fill: float = 0.8
+    max_fill: float = 0.6
     """Largest fraction of its bounding rectangle (height x width) a person covers: boxes fill theirs."""
 
 

@@ -79,7 +79,7 @@ class SegmenterConfig:
     """Smaller pieces whose centroid is this near a joint of the given pose join the person."""
     keep_overlap: float = 0.5
     """Without a pose, pieces with this fraction of their pixels in the last mask join the person."""
-    piece_dz_m: float = 0.3
+    piece_dz_m: float = 0.5
     """... and whose mean depth is at most this behind the main piece's (also for touching pieces)."""
     piece_front_m: float = 1.0
     """... and at most this in front of it."""
@@ -236,20 +236,22 @@ class Segmenter:
 
         if self.last_mask is not None:
             overlap = np.bincount(comps.labels[self.last_mask], minlength=comps.n + 1).astype(np.float64)
-            # where the person was, a background revealed behind it overlaps the last mask too
+            # a piece continues the person only at the person's depth: where the person was, a
+            # background revealed behind it (or seen through a gap between the limbs) overlaps
+            # the last mask too
             overlap[too_big | ~self._at_depth(stats, self._person_z)] = 0
             best = int(np.argmax(overlap))
+            frac = overlap / np.maximum(stats[:, 0], 1.0)
+            chosen = frac >= cfg.keep_overlap
+            chosen[best] = True
+            chosen &= overlap > 0
             # a static object taken for the person at the start is dropped as soon as something
             # person-sized is seen moving elsewhere
+            moved_here = float(np.average(moved[chosen], weights=overlap[chosen])) if chosen.any() else 0.0
             mover = whole & (moved >= cfg.mover_fraction) & (overlap == 0)
-            if overlap[best] >= cfg.lost_overlap * self.last_mask.sum() and not (
-                moved[best] < cfg.static_fraction and mover.any()
+            if overlap[chosen].sum() >= cfg.lost_overlap * self.last_mask.sum() and not (
+                moved_here < cfg.static_fraction and mover.any()
             ):
-                frac = overlap / np.maximum(stats[:, 0], 1.0)
-                # a piece continues the person only at the person's depth: background seen
-                # through a gap between the limbs also lies inside the last mask
-                chosen = (frac >= cfg.keep_overlap) & self._at_depth(stats, stats[best, CZ]) & ~too_big
-                chosen[best] = True
                 return np.flatnonzero(chosen)
 
         movers = whole & (moved >= cfg.mover_fraction)
