@@ -65,3 +65,21 @@ def test_benchmark_writer_layout(tmp_path):
         assert len(seq) == e["frames"] and [seq.width, seq.height] == e["resolution"]
         assert np.isfinite(seq.joints).all()
     assert (tmp_path / "tune" / "wave_s1_kinect.npz").exists()
+
+
+def test_demo_writes_sequence_picture_and_video(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--output-dir", str(out), "--frames", "2"]) == 0
+    printed = capsys.readouterr().out
+    seq = load_sequence_npz(out / "demo.npz")
+    assert len(seq) == 2 and (seq.width, seq.height) == (320, 240)
+    assert (out / "demo.png").stat().st_size > 0
+    video = [p for p in out.iterdir() if p.suffix in (".mp4", ".gif")]
+    assert len(video) == 1 and video[0].stat().st_size > 0
+    for p in ("demo.npz", "demo.png", video[0].name):
+        assert p in printed
+
+
+def test_demo_bad_frames_exit_2(tmp_path, capsys):
+    assert main(["demo", "--output-dir", str(tmp_path), "--frames", "many"]) == 2
+    assert "--frames: 'many', expected an integer" in capsys.readouterr().err
