@@ -296,6 +296,21 @@ def timing_pass(seqs: list[ArraySequence], variants: dict[str, TrackerConfig], r
             "threads": 1}
 
 
+def _code_version() -> str:
+    """The package version and, in a git checkout, the commit (with ``+dirty`` for local changes)."""
+    import subprocess  # noqa: PLC0415
+
+    from .. import __version__  # noqa: PLC0415
+
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "describe", "--always", "--dirty=+dirty"], cwd=here, capture_output=True,
+                                text=True, timeout=10, check=True).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return __version__
+    return f"{__version__} ({commit})" if commit else __version__
+
+
 def _cpu_name() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -486,6 +501,7 @@ def run_experiments(data_dir: str | os.PathLike, out_dir: str | os.PathLike, spl
         "command": command or f"rangetrack experiments --data {data_dir} --out {out_dir} --split {split}"
         + (" --quick" if quick else ""),
         "data": str(data_dir),
+        "code": _code_version(),
         "split": split,
         "quick": bool(quick),
         "plan": asdict(plan),

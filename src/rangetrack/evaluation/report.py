@@ -202,7 +202,7 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
     md = [
         "# rangetrack experiments: the paper's Fig. 4, 5 and 6 on the synthetic benchmark",
         "",
-        f"Command: `{results['command']}`",
+        f"Command: `{results['command']}` (rangetrack {results['code']})",
         "",
         f"Data: `{results['data']}`, split `{results['split']}`: {len(seqs)} sequences, "
         f"{sum(s['frames'] for s in seqs)} frames{' (quick: a reduced run)' if results['quick'] else ''}. "
@@ -265,7 +265,9 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
         "is correct with probability *precision*, otherwise it lies at the true position of another, "
         "randomly chosen joint of that frame. The detections of a frame are one extra jump proposal "
         f"that the objective accepts or rejects. Seed {det['seed']}; recall 0 is the tracker without "
-        "detections.",
+        "detections. The tracker takes all detections of a frame together as one partial-pose update "
+        "(`Tracker.step(..., detections=...)`), so a single wrong detection can spoil a frame's proposal; "
+        "a tracker weighing each detection as a proposal of its own would filter wrong ones better.",
         "",
         "![detector study](fig5_detectors.png)",
         "",
