@@ -3,8 +3,9 @@
 Runs the segmenter (no mask, no background frames: the hard case) on every sequence of a
 folder and prints, per sequence, the mean IoU against ``extras["mask_true"]``; then the mean
 over the set and the time per frame. With ``--track`` (and when ``rangetrack.tracker`` is
-present) it also tracks each sequence twice, with the given masks and with the computed ones,
-and prints the accuracies.
+present) it also tracks each sequence with the ``full`` preset three times: with the given
+masks, with the masks computed here, and with no mask (the tracker then segments each frame
+itself, passing its last pose as ``near_joints``), and prints the accuracies.
 
 Usage::
 
@@ -49,14 +50,22 @@ def segment_timed(seq: ArraySequence) -> tuple[np.ndarray, float]:
 
 
 def tracking_accuracy(seq: ArraySequence) -> float | None:
-    """Accuracy of the ``full`` tracker on ``seq`` (fraction of joints within 0.10 m), or None."""
+    """Accuracy of the ``full`` tracker on ``seq`` (fraction of joints within 0.10 m), or None.
+
+    Frames without a mask are segmented by the tracker itself, fed its last pose.
+    """
     try:
-        from rangetrack.evaluation import metrics
+        from rangetrack.evaluation.metrics import accuracy, joint_errors
         from rangetrack.tracker import TrackerConfig, track_sequence
     except ImportError:
         return None
     track = track_sequence(seq, TrackerConfig.preset("full"))
-    return float(metrics.accuracy(track.joints, seq.joints))
+    return accuracy(joint_errors(track.joints, seq.joints))
+
+
+def with_mask(seq: ArraySequence, mask) -> ArraySequence:
+    return ArraySequence(seq.depth_mm, seq.intrinsics, mask=mask, joints=seq.joints, fps=seq.fps,
+                         timestamps_s=seq.timestamps_s, name=seq.name)  # fmt: skip
 
 
 def main(argv=None) -> int:
@@ -89,15 +98,14 @@ def main(argv=None) -> int:
         if args.track and seq.has_joints:
             given = tracking_accuracy(seq)
             if given is not None:
-                computed = tracking_accuracy(
-                    ArraySequence(seq.depth_mm, seq.intrinsics, mask=masks, joints=seq.joints, fps=seq.fps,
-                                  timestamps_s=seq.timestamps_s, name=seq.name)  # fmt: skip
-                )
-                row["acc_given"], row["acc_segmented"] = given, computed
+                row["acc_given"] = given
+                row["acc_segmented"] = tracking_accuracy(with_mask(seq, masks))
+                row["acc_in_loop"] = tracking_accuracy(with_mask(seq, None))
         rows.append(row)
         extra = f"  given mask {row['iou_given_mask']:.3f}" if "iou_given_mask" in row else ""
         if "acc_given" in row:
-            extra += f"  tracking acc given {row['acc_given']:.3f} segmented {row['acc_segmented']:.3f}"
+            extra += (f"  tracking acc given {row['acc_given']:.3f} segmented {row['acc_segmented']:.3f}"
+                      f" in-loop {row['acc_in_loop']:.3f}")  # fmt: skip
         print(f"{row['sequence']:<32} IoU {row['iou']:.3f} (min {row['iou_min']:.3f})  {ms:5.2f} ms/frame{extra}")
 
     if not rows:
@@ -109,9 +117,9 @@ def main(argv=None) -> int:
     print(f"mean IoU {mean_iou:.3f} over {len(rows)} sequences ({frames} frames); "
           f"{ms:.2f} ms/frame at {', '.join(str(s) for s in sizes)} pixels")  # fmt: skip
     if all("acc_given" in r for r in rows):
-        given = np.mean([r["acc_given"] for r in rows])
-        seg = np.mean([r["acc_segmented"] for r in rows])
-        print(f"tracking accuracy (full): given masks {given:.3f}, segmented {seg:.3f}, difference {given - seg:+.3f}")
+        given, seg, loop = (np.mean([r[k] for r in rows]) for k in ("acc_given", "acc_segmented", "acc_in_loop"))
+        print(f"tracking accuracy (full): given masks {given:.3f}; segmented masks {seg:.3f} ({seg - given:+.3f}); "
+              f"segmented in the tracking loop with the last pose {loop:.3f} ({loop - given:+.3f})")  # fmt: skip
     return 0
 
 

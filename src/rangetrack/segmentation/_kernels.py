@@ -103,10 +103,11 @@ def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
 
     Returns
     -------
-    stats : ndarray (n + 1, 12) float64, row k for component k (row 0 unused):
+    stats : ndarray (n + 1, 16) float64, row k for component k (row 0 unused):
         0 pixel count, 1 area facing the camera (m^2), 2-4 centroid x, y, z (m),
         5 min and 6 max height along ``up`` (m), 7 min and 8 max lateral coordinate
-        (``up`` x z-axis direction, m), 9 min and 10 max z (m), 11 mean pixel column
+        (``up`` x z-axis direction, m), 9 min and 10 max z (m), 11 mean pixel column,
+        12 first and 13 last row, 14 first and 15 last column (pixels)
     """
     # lateral axis: horizontal and perpendicular to the optical axis once the tilt is removed
     lx = up[1] * 1.0 - up[2] * 0.0
@@ -117,14 +118,11 @@ def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
         lx, ly, lz = 1.0, 0.0, 0.0
     else:
         lx, ly, lz = lx / norm, ly / norm, lz / norm
-    stats = np.zeros((n + 1, 12))
+    stats = np.zeros((n + 1, 16))
     for k in range(n + 1):
-        stats[k, 5] = np.inf
-        stats[k, 6] = -np.inf
-        stats[k, 7] = np.inf
-        stats[k, 8] = -np.inf
-        stats[k, 9] = np.inf
-        stats[k, 10] = -np.inf
+        for j in (5, 7, 9, 12, 14):
+            stats[k, j] = np.inf
+            stats[k, j + 1] = -np.inf
     h, w = labels.shape
     for r in range(h):
         for c in range(w):
@@ -155,6 +153,14 @@ def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
             if z > s[10]:
                 s[10] = z
             s[11] += c
+            if r < s[12]:
+                s[12] = r
+            if r > s[13]:
+                s[13] = r
+            if c < s[14]:
+                s[14] = c
+            if c > s[15]:
+                s[15] = c
     for k in range(1, n + 1):
         cnt = stats[k, 0]
         if cnt > 0:
@@ -215,3 +221,4 @@ def update_background(bg_m, certain, still, z_m, frozen, near, thr_m, alpha, abs
                     still[r, c] += 1
                 elif not certain[r, c]:
                     certain[r, c] = True
+

@@ -9,7 +9,7 @@ import numpy as np
 from . import _kernels
 
 # columns of the statistics table of :func:`_kernels.component_stats`
-COUNT, AREA, CX, CY, CZ, HMIN, HMAX, LMIN, LMAX, ZMIN, ZMAX, UMEAN = range(12)
+COUNT, AREA, CX, CY, CZ, HMIN, HMAX, LMIN, LMAX, ZMIN, ZMAX, UMEAN, RMIN, RMAX, CMIN, CMAX = range(16)
 
 
 class Components(NamedTuple):
@@ -19,7 +19,7 @@ class Components(NamedTuple):
     ----------
     labels : ndarray (H, W) int32, 0 = not a candidate, components 1..n
     n : int
-    stats : ndarray (n + 1, 12) float64, see :func:`rangetrack.segmentation._kernels.component_stats`
+    stats : ndarray (n + 1, 16) float64, see :func:`rangetrack.segmentation._kernels.component_stats`
     """
 
     labels: np.ndarray

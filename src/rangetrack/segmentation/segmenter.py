@@ -16,7 +16,11 @@ from .components import (
     CX,
     CY,
     AREA,
+    CMAX,
+    CMIN,
     CZ,
+    RMAX,
+    RMIN,
     PersonShape,
     joint_votes,
     label_components,
@@ -179,6 +183,7 @@ class Segmenter:
         self._area_per_z2 = 1.0 / (k.fx * k.fy)
         self._rng = np.random.default_rng(cfg.seed)
         self.floor: Plane | None = None
+        self._floor_cos = None  # (plane, per-pixel growth of the floor band with z^2)
         self.last_mask: np.ndarray | None = None
         self._person_z = 0.0  # median depth of the last person, metres (0 before one was found)
         self.frames_seen = 0
@@ -204,9 +209,10 @@ class Segmenter:
         cfg = self.config
         plane = self.floor
         height = plane.height_m(points)
-        # depth noise acts along the ray: only its component along the normal blurs the floor
-        cos = np.abs(self._ray_unit @ plane.normal.astype(np.float32))
-        return height < cfg.floor_remove_m + cfg.floor_remove_per_m2 * z * z * cos
+        if self._floor_cos is None or self._floor_cos[0] is not plane:
+            # depth noise acts along the ray: only its component along the normal blurs the floor
+            self._floor_cos = (plane, cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ plane.normal.astype(np.float32)))
+        return height < cfg.floor_remove_m + self._floor_cos[1] * z * z
 
     def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
         """Indices of the components that make up the person (possibly empty).
@@ -285,11 +291,17 @@ class Segmenter:
         at_depth = self._at_depth(stats, z_ref)
         gap = max(int(np.ceil(cfg.grow_gap_m * self.intrinsics.fx / z_ref)), 1)
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * gap + 1, 2 * gap + 1))
+        h, w = self.shape
         for _ in range(cfg.grow_rounds):
-            mask = lut[comps.labels].view(np.uint8)
-            ring = cv2.dilate(mask, kernel).view(bool)
+            # only the chosen pieces' bounding box, widened by the gap, can hold touching pieces
+            r0 = max(int(stats[lut, RMIN].min()) - gap, 0)
+            r1 = min(int(stats[lut, RMAX].max()) + gap + 1, h)
+            c0 = max(int(stats[lut, CMIN].min()) - gap, 0)
+            c1 = min(int(stats[lut, CMAX].max()) + gap + 1, w)
+            labels = comps.labels[r0:r1, c0:c1]
+            ring = cv2.dilate(lut[labels].view(np.uint8), kernel).view(bool)
             touching = np.zeros(comps.n + 1, bool)
-            touching[comps.labels[ring]] = True
+            touching[labels[ring]] = True
             new = touching & ~lut & ~too_big & at_depth
             new[0] = False
             if not new.any():
@@ -376,8 +388,7 @@ class Segmenter:
         cfg = self.config
         z_near = cv2.erode(np.where(valid, z, np.float32(1e3)), _SQUARE3)
         z_far = cv2.dilate(z, _SQUARE3)
-        jump = cfg.jump_base_m + (cfg.jump_per_m + cfg.jump_per_m2 * z) * z
-        lim = cfg.edge_factor * jump
+        lim = cfg.edge_factor * (cfg.jump_base_m + (cfg.jump_per_m + cfg.jump_per_m2 * z) * z)
         return valid & (z - z_near > lim) & (z_far - z > lim)
 
     def _learn(self, z: np.ndarray, thr: np.ndarray, mask: np.ndarray, protect: np.ndarray) -> None:
