@@ -74,8 +74,9 @@ def run(args) -> int:
         reference, ref_name = np.stack(given), "the given mask"
     if reference is not None:
         iou = mask_iou(masks, reference)
-        print(
-            f"{os.path.basename(args.output)}: mean IoU vs {ref_name} {np.nanmean(iou):.3f} over {len(iou)} frames",
-            file=sys.stderr,
-        )
+        if np.isfinite(iou).any():  # NaN where both masks are empty; a mean of none would warn
+            print(
+                f"{os.path.basename(args.output)}: mean IoU vs {ref_name} {np.nanmean(iou):.3f} over {len(iou)} frames",
+                file=sys.stderr,
+            )
     return 0
