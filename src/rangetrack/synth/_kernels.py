@@ -296,6 +296,14 @@ def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_c
             z[v, u] = zt if zt < 1e3 else 1e3
     side = np.empty((height, width), dtype=np.int8)
     edge_sides(z, abs_m, rel, side)
+    # Beside a far-side pixel: marked from the (few) far-side pixels, not searched for.
+    around = np.zeros((height, width), dtype=np.bool_)
+    for v in range(height):
+        for u in range(width):
+            if side[v, u] == 1:
+                for vv in range(max(v - 1, 0), min(v + 2, height)):
+                    for uu in range(max(u - 1, 0), min(u + 2, width)):
+                        around[vv, uu] = True
     for v in range(height):
         for u in range(width):
             depth_mm[v, u] = 0
@@ -306,12 +314,10 @@ def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_c
                 p = p_far
             elif side[v, u] == -1:
                 p = p_near
+            elif around[v, u]:
+                p = p_around
             else:
                 p = 0.0
-                for vv in range(max(v - 1, 0), min(v + 2, height)):
-                    for uu in range(max(u - 1, 0), min(u + 2, width)):
-                        if side[vv, uu] == 1:
-                            p = p_around
             if uniform[v, u] < p:
                 continue
             sigma = sigma_coef * zt * zt
