@@ -222,3 +222,71 @@ def update_background(bg_m, certain, still, z_m, frozen, near, thr_m, alpha, abs
                 elif not certain[r, c]:
                     certain[r, c] = True
 
+
+
+@numba.njit(cache=True)
+def grow_region(mask, allowed, z_m, jump_base_m, jump_per_m, jump_per_m2, max_steps):
+    """Grow ``mask`` into ``allowed`` pixels through depth-continuous 4-neighbours, in place.
+
+    Breadth first from every mask pixel; a pixel joins when it is allowed, 4-adjacent to a
+    pixel that joined (or was in the mask) and within the discontinuity threshold of
+    :func:`label_depth_components` of it, at most ``max_steps`` steps from the mask.
+
+    Parameters
+    ----------
+    mask : ndarray (H, W) bool, modified in place
+    allowed : ndarray (H, W) bool
+    z_m : ndarray (H, W) float32, metres
+    max_steps : int
+
+    Returns
+    -------
+    added : int, pixels that joined
+    """
+    h, w = mask.shape
+    queue = np.empty(h * w, np.int32)
+    steps = np.zeros(h * w, np.int32)
+    head = 0
+    tail = 0
+    for r in range(h):
+        for c in range(w):
+            if mask[r, c]:
+                # only mask pixels beside an allowed one can start a path
+                if (c > 0 and allowed[r, c - 1]) or (c + 1 < w and allowed[r, c + 1]) or (
+                    r > 0 and allowed[r - 1, c]
+                ) or (r + 1 < h and allowed[r + 1, c]):
+                    queue[tail] = r * w + c
+                    tail += 1
+    added = 0
+    while head < tail:
+        i = queue[head]
+        head += 1
+        if steps[i] >= max_steps:
+            continue
+        r = i // w
+        c = i - r * w
+        z = z_m[r, c]
+        for k in range(4):
+            rr, cc = r, c
+            if k == 0:
+                cc = c - 1
+            elif k == 1:
+                cc = c + 1
+            elif k == 2:
+                rr = r - 1
+            else:
+                rr = r + 1
+            if rr < 0 or rr >= h or cc < 0 or cc >= w:
+                continue
+            if mask[rr, cc] or not allowed[rr, cc]:
+                continue
+            zq = z_m[rr, cc]
+            zm = min(z, zq)
+            if abs(z - zq) < jump_base_m + (jump_per_m + jump_per_m2 * zm) * zm:
+                mask[rr, cc] = True
+                j = rr * w + cc
+                steps[j] = steps[i] + 1
+                queue[tail] = j
+                tail += 1
+                added += 1
+    return added

@@ -11,6 +11,7 @@ from tqdm import tqdm
 
 from ..camera import Intrinsics, project
 from ..io import Sequence
+from . import _kernels
 from .background import BackgroundModel
 from .components import (
     CX,
@@ -32,13 +33,6 @@ from .floor import Plane, fit_floor_plane
 
 _CROSS3 = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _SQUARE3 = np.ones((3, 3), np.uint8)
-#: (destination, source) slices pairing every pixel with its 4 neighbours
-_NEIGHBOUR_SLICES = [
-    ((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
-    ((slice(None), slice(None, -1)), (slice(None), slice(1, None))),
-    ((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
-    ((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
-]
 
 
 @dataclass
@@ -61,6 +55,10 @@ class SegmenterConfig:
     """Points up to this height above the floor are floor."""
     floor_remove_per_m2: float = 0.004
     """Growth of the floor band with depth squared (times the ray's cosine to the normal)."""
+    foot_min_m: float = 0.015
+    """Pixels of the floor band higher than this above the floor may be a foot ..."""
+    foot_reach_m: float = 0.25
+    """... when depth-continuous with the person within this distance (in pixels at its depth)."""
     floor_refit_frames: int = 30
     """Frames between floor refits (the current plane competes with the new hypotheses)."""
     floor_iterations: int = 128
@@ -205,14 +203,14 @@ class Segmenter:
             self.floor = plane
 
     def _floor_band(self, points: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Pixels on (or below) the floor, (H, W) bool."""
+        """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
         cfg = self.config
         plane = self.floor
         height = plane.height_m(points)
         if self._floor_cos is None or self._floor_cos[0] is not plane:
             # depth noise acts along the ray: only its component along the normal blurs the floor
             self._floor_cos = (plane, cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ plane.normal.astype(np.float32)))
-        return height < cfg.floor_remove_m + self._floor_cos[1] * z * z
+        return height < cfg.floor_remove_m + self._floor_cos[1] * z * z, height
 
     def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
         """Indices of the components that make up the person (possibly empty).
@@ -340,8 +338,11 @@ class Segmenter:
 
         thr = self.background.threshold_m(z)
         candidate, evidence = self.background.candidates(z, thr)
+        weak_floor = None
         if self.floor is not None:
-            candidate &= ~self._floor_band(points, z)
+            band, height = self._floor_band(points, z)
+            weak_floor = candidate & band & (height > cfg.foot_min_m)
+            candidate &= ~band
             up, up_offset = self.floor.normal, self.floor.offset
         else:
             up, up_offset = np.array([0.0, -1.0, 0.0]), 0.0
@@ -359,7 +360,7 @@ class Segmenter:
             chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = self._clean(lut[comps.labels], z, valid, edge, candidate)
+            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, weak_floor)
         else:
             mask = np.zeros(self.shape, bool)
 
@@ -414,11 +415,13 @@ class Segmenter:
             near[box] |= np.abs(z[box] - self._person_z) < cfg.near_dz_m
         self.background.learn(z, frozen, near, thr)
 
-    def _clean(self, mask, z, valid, edge, candidate) -> np.ndarray:
+    def _clean(self, mask, z, valid, edge, candidate, weak_floor) -> np.ndarray:
         """Give the pixels left out of the components a side.
 
-        Mixed pixels (candidates only) join the mask where they continue a neighbour in it
-        without a depth jump, for ``edge_rounds`` rounds. Depth cameras also lose pixels along
+        Mixed pixels (candidates only) join the mask where they continue it without a depth
+        jump, at most ``edge_rounds`` pixels deep; so do pixels of the floor band that stand
+        clearly above the floor (``weak_floor``), at most ``foot_reach_m`` from the mask: the
+        feet, which the floor band cuts. Depth cameras also lose pixels along
         edges and in specks, and the person's own are part of its silhouette: an unmeasured or
         remaining mixed pixel joins the mask when, in the 3x3 window around it, the mask's
         pixels outnumber the other measured ones by ``fill_ratio``: inside the outline they do,
@@ -428,18 +431,10 @@ class Segmenter:
         m = mask.copy()
         if cfg.open_mask:
             m = cv2.morphologyEx(m.view(np.uint8), cv2.MORPH_OPEN, _CROSS3).view(bool)
-        pending = edge & candidate & ~m
-        if pending.any():
-            jump = cfg.jump_base_m + (cfg.jump_per_m + cfg.jump_per_m2 * z) * z
-            for _ in range(cfg.edge_rounds):
-                add = np.zeros_like(m)
-                for dst, src in _NEIGHBOUR_SLICES:
-                    add[dst] |= m[src] & (np.abs(z[dst] - z[src]) < jump[dst])
-                add &= pending
-                if not add.any():
-                    break
-                m |= add
-                pending &= ~add
+        jump = (cfg.jump_base_m, cfg.jump_per_m, cfg.jump_per_m2)
+        _kernels.grow_region(m, edge & candidate, z, *jump, cfg.edge_rounds)
+        if weak_floor is not None and cfg.foot_reach_m > 0:
+            _kernels.grow_region(m, weak_floor, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
         decided = valid & ~(edge & ~m)
         other = (decided & ~m).astype(np.float32)
         for _ in range(cfg.fill_rounds):
