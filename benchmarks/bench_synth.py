@@ -2,7 +2,7 @@
 
 Prints, per sensor and resolution, the frames per second of the whole per-frame pipeline
 (ray casting, projector shadow, sensor model, masks) and of the ray caster alone, then renders
-the benchmark set (``rangetrack synth --benchmark``) and prints its time and size.
+the benchmark set (``rangetrack synth --benchmark``) and prints its time, CPU time and size.
 
     .venv/bin/python benchmarks/bench_synth.py [--frames 120] [--no-set] [--out out/bench_synth]
 
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import time
 from pathlib import Path
 
@@ -62,12 +63,15 @@ def main() -> None:
         print(f"{sensor:6s} {res[0]}x{res[1]}: {full:7.1f} frames/s full pipeline, {cast:7.1f} frames/s ray cast only")
     if not args.no_set:
         start = time.perf_counter()
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + resource.getrusage(resource.RUSAGE_SELF).ru_utime
         entries = write_benchmark(args.out, workers=args.workers)
         elapsed = time.perf_counter() - start
+        cpu = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0
         size = sum(f.stat().st_size for f in Path(args.out).rglob("*.npz"))
         frames = sum(e["frames"] for e in entries)
         print(f"benchmark set: {len(entries)} sequences, {frames} frames, {size / 1e6:.1f} MB, "
               f"{elapsed:.1f} s with {args.workers} workers ({frames / elapsed:.1f} frames/s incl. compression)")
+        print(f"  CPU time (user) of the set: {cpu:.1f} s, i.e. {cpu / args.workers:.1f} s on {args.workers} idle cores")
         print(f"load average after: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

@@ -165,7 +165,7 @@ def screen_box(kind, prm, ox, oy, oz, fx, fy, cx, cy, width, height):
 
 
 @numba.njit(cache=True)
-def raycast(kinds, params, ox, oy, oz, fx, fy, cx, cy, depth_z, index):
+def raycast(kinds, params, ox, oy, oz, fx, fy, cx, cy, rays, depth_z, index):
     """Nearest surface per pixel.
 
     Parameters
@@ -174,6 +174,7 @@ def raycast(kinds, params, ox, oy, oz, fx, fy, cx, cy, depth_z, index):
     params : (P, 16) float64, camera-oriented frame, metres
     ox, oy, oz : ray origin (the camera centre, or the projector's)
     fx, fy, cx, cy : pinhole intrinsics (pixel directions from the origin, axes of the frame)
+    rays : (H, W, 3) float64, unit ray direction of each pixel (see :func:`pixel_rays`)
     depth_z : (H, W) float64, out: z of the nearest hit (inf where nothing is hit)
     index : (H, W) int32, out: index of the primitive hit, -1 for none
     """
@@ -185,20 +186,28 @@ def raycast(kinds, params, ox, oy, oz, fx, fy, cx, cy, depth_z, index):
         prm = params[p]
         u0, u1, v0, v1 = screen_box(k, prm, ox, oy, oz, fx, fy, cx, cy, width, height)
         for v in range(v0, v1 + 1):
-            ry = (v - cy) / fy
             for u in range(u0, u1 + 1):
-                rx = (u - cx) / fx
-                inv = 1.0 / math.sqrt(rx * rx + ry * ry + 1.0)
-                t = intersect(k, prm, ox, oy, oz, rx * inv, ry * inv, inv)
+                t = intersect(k, prm, ox, oy, oz, rays[v, u, 0], rays[v, u, 1], rays[v, u, 2])
                 if t < tbest[v, u]:
                     tbest[v, u] = t
                     index[v, u] = p
+    for v in range(height):
+        for u in range(width):
+            depth_z[v, u] = oz + tbest[v, u] * rays[v, u, 2]
+
+
+@numba.njit(cache=True)
+def pixel_rays(fx, fy, cx, cy, rays):
+    """Unit direction of the ray through each pixel centre; ``rays`` (H, W, 3) float64, out."""
+    height, width = rays.shape[0], rays.shape[1]
     for v in range(height):
         ry = (v - cy) / fy
         for u in range(width):
             rx = (u - cx) / fx
             inv = 1.0 / math.sqrt(rx * rx + ry * ry + 1.0)
-            depth_z[v, u] = oz + tbest[v, u] * inv
+            rays[v, u, 0] = rx * inv
+            rays[v, u, 1] = ry * inv
+            rays[v, u, 2] = inv
 
 
 @numba.njit(cache=True)

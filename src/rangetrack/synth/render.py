@@ -7,6 +7,7 @@ image's right). Camera frame: x right, y down, z forward (OpenCV), metres.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,9 +198,19 @@ def render_depth(
     depth = np.empty((height, width))
     index = np.empty((height, width), dtype=np.int32)
     fx, fy, cx, cy = (float(v) for v in intrinsics)
+    rays = _pixel_rays(fx, fy, cx, cy, int(width), int(height))
     _kernels.raycast(kinds, params_cam, float(origin[0]), float(origin[1]), float(origin[2]), fx, fy, cx, cy,
-                     depth, index)  # fmt: skip
+                     rays, depth, index)  # fmt: skip
     return depth, index
+
+
+@functools.lru_cache(maxsize=8)
+def _pixel_rays(fx: float, fy: float, cx: float, cy: float, width: int, height: int) -> np.ndarray:
+    """Unit ray directions (H, W, 3) of a camera, kept: every frame of a sequence reuses them."""
+    rays = np.empty((height, width, 3))
+    _kernels.pixel_rays(fx, fy, cx, cy, rays)
+    rays.setflags(write=False)
+    return rays
 
 
 def scene_primitives(
