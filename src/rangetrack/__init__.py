@@ -10,6 +10,7 @@ from .camera import Intrinsics
 from .errors import InputError
 from .io import ArraySequence, Frame, Sequence, Track, open_sequence
 from .joints import JOINT_NAMES
+from .tracker import Tracker, TrackerConfig, track_sequence
 
 __version__ = "0.1.0"
 
@@ -21,5 +22,8 @@ __all__ = [
     "JOINT_NAMES",
     "Sequence",
     "Track",
+    "Tracker",
+    "TrackerConfig",
     "open_sequence",
+    "track_sequence",
 ]

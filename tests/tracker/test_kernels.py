@@ -7,7 +7,7 @@ from rangetrack.body import default_body_model, reset_pose
 from rangetrack.body._kernels import capsule_capsule_distance
 from rangetrack.camera import Intrinsics
 from rangetrack.tracker import _kernels as K
-from rangetrack.tracker.preprocess import nearest_inside
+from rangetrack.tracker.preprocess import front_depth_lowres, nearest_inside, silhouette_lowres
 
 from .render import render_pose
 
@@ -46,7 +46,7 @@ def test_gradient_matches_finite_differences():
     pts = (0.5 * (pa + pb))[rng.integers(0, len(pa), 60)] + rng.normal(scale=0.08, size=(60, 3))
     n = len(pts)
     cc, ct, cs = np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
-    K.correspond(pts, pa, pb, BODY.cap_r, 1.0, cc, ct, cs)
+    K.correspond(pts, pa, pb, BODY.cap_r, 1.0, 0.0, cc, ct, cs)
     grad, h = np.zeros_like(x), np.zeros(len(x))
     K.gradient(pts, pa, pb, cap_idx, cap_w, cc, ct, cs, x, xp, 10.0, 3.0, grad, h, ti, tc)
     num = np.zeros_like(x)
@@ -68,7 +68,7 @@ def test_correspondences_are_the_closest_surface_and_drop_outliers():
     pts[0] = [5.0, 5.0, 5.0]
     n = len(pts)
     cc, ct, cs = np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
-    K.correspond(pts, pa, pb, BODY.cap_r, 0.3, cc, ct, cs)
+    K.correspond(pts, pa, pb, BODY.cap_r, 0.3, 0.0, cc, ct, cs)
     assert cc[0] == -1
     for i in range(1, n):
         t = np.linspace(0, 1, 500)[:, None]
@@ -162,9 +162,10 @@ def test_zsurface_projection_pushes_behind_and_leaves_feasible_alone():
     cap_idx, cap_w, ti, tc = _arrays()
     x = _pose()
     depth, inside, labels, table = _frame(x)
+    front = front_depth_lowres(depth, inside, 1)
     p = np.zeros(3)
     y = x.copy()
-    args = (BODY.samples_cap, BODY.samples_t, inside, depth, KI.fx, KI.fy, KI.cx, KI.cy)
+    args = (BODY.samples_cap, BODY.samples_t, front, 1, KI.fx, KI.fy, KI.cx, KI.cy)
     assert K.project_zsurface(y, cap_idx, cap_w, BODY.cap_r, *args, 0.01, 0.0, 1.0, 0.0, ti, tc, p) == 0
     assert np.array_equal(x, y)
     y[:, 2] -= 0.2  # the whole body in front of what the camera saw
@@ -174,9 +175,35 @@ def test_zsurface_projection_pushes_behind_and_leaves_feasible_alone():
     u = np.floor(KI.fx * pts[:, 0] / pts[:, 2] + KI.cx + 0.5).astype(int)
     v = np.floor(KI.fy * pts[:, 1] / pts[:, 2] + KI.cy + 0.5).astype(int)
     ok = (u >= 0) & (u < SHAPE[1]) & (v >= 0) & (v < SHAPE[0])
-    ok[ok] &= inside[v[ok], u[ok]] > 0
-    front = pts[ok, 2] - BODY.cap_r[BODY.samples_cap[ok]]
-    assert np.all(front >= depth[v[ok], u[ok]] * 1e-3 - 0.0101 - 1e-3)  # mm quantisation
+    ok[ok] &= front[v[ok], u[ok]] > 0
+    surface = pts[ok, 2] - BODY.cap_r[BODY.samples_cap[ok]]
+    assert ok.sum() > 20 and np.all(surface >= front[v[ok], u[ok]] * 1e-3 - 0.0101 - 1e-3)  # mm steps
+
+
+def test_front_depth_is_the_local_minimum_of_the_foreground():
+    rng = np.random.default_rng(5)
+    depth = rng.integers(1000, 3000, size=(12, 16)).astype(np.uint16)
+    inside = (rng.random((12, 16)) > 0.3).astype(np.uint8)
+    for ds in (1, 2, 3):
+        front = front_depth_lowres(depth, inside, ds)
+        assert front.shape == (-(-12 // ds), -(-16 // ds))
+        for vi in range(front.shape[0]):
+            for ui in range(front.shape[1]):
+                v, u = vi * ds + ds // 2, ui * ds + ds // 2
+                win = (slice(max(v - ds, 0), v + ds + 1), slice(max(u - ds, 0), u + ds + 1))
+                vals = depth[win][inside[win] > 0]
+                assert front[vi, ui] == (vals.min() if vals.size else 0)
+
+
+def test_silhouette_lowres_keeps_thin_parts_and_holes_next_to_the_person():
+    inside = np.zeros((8, 8), np.uint8)
+    inside[:, 3] = 1  # a one-pixel-wide limb
+    depth = np.full((8, 8), 2000, np.uint16)
+    depth[2, 5] = 0  # a dropout two pixels from the limb
+    depth[6, 7] = 0  # a dropout far from it
+    sil = silhouette_lowres(inside, depth, 2)
+    assert sil[:, 1].all()  # the limb survives at half resolution
+    assert sil[1, 2] == 1 and sil[3, 3] == 0
 
 
 def test_nearest_inside_labels_match_scipy():

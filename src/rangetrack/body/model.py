@@ -11,7 +11,9 @@ the root; the rest pose is a T-pose with the legs spread 20 degrees):
   ``lradius``, wrists = ``lhand`` (the rig's ``lwrist`` bone is the distal forearm); neck = midpoint of the shoulders (it coincides with the
   ``upperneck`` body); head = centre of the ``head`` geom; torso = midway between the neck and
   the centre of the hips (the canonical convention of the project).
-- bone lengths: the distances between those centres, so lengths do not depend on the pose.
+- bone lengths: the distances between those centres, so lengths do not depend on the pose;
+  except that the elbow is placed on the shoulder-wrist line at Winter's ratio (upper arm
+  0.186 : forearm 0.146 of the body height), since the rig's split of the arm is not anatomical.
 - radii: the capsule ``size[0]`` of the geoms: head 0.095, upperneck 0.05, thorax 0.095,
   upperback 0.09, root 0.1, femur 0.07 (0.085 at the top), tibia 0.04, humerus 0.042, radius
   0.03, hand ellipsoid 0.035-0.045.  Torso capsules are placed at the XML geoms' heights.
@@ -40,6 +42,8 @@ from ..joints import JOINT_NAMES
 MODEL_JOINT_NAMES: tuple[str, ...] = JOINT_NAMES + ("left_toe", "right_toe")
 JI: dict[str, int] = {n: i for i, n in enumerate(MODEL_JOINT_NAMES)}
 N_MODEL_JOINTS = len(MODEL_JOINT_NAMES)
+UPPER_ARM_FRACTION = 0.186 / (0.186 + 0.146)
+TRUNK = {"neck", "torso", "left_shoulder", "right_shoulder", "left_hip", "right_hip"}
 
 #: MuJoCo XML frame (x left, y up, z forward) -> camera frame of a subject facing the camera
 #: (x right = subject's left, y down, z away from the camera).
@@ -133,6 +137,8 @@ class BodyModel:
         Reference lengths, metres.
     link_tol : ndarray (L,) float64
         Factor on the tolerance epsilon per link.
+    scale_links : ndarray (K,) int64
+        Links whose fitted lengths estimate the scale h (the trunk's).
     collision_pairs : ndarray (P, 2) int64
         Capsule pairs sharing no joint, which must not intersect.
     samples_cap, samples_t : ndarray (S,) int64 / float64
@@ -150,6 +156,7 @@ class BodyModel:
     links: np.ndarray
     link_len: np.ndarray
     link_tol: np.ndarray
+    scale_links: np.ndarray
     collision_pairs: np.ndarray
     samples_cap: np.ndarray
     samples_t: np.ndarray
@@ -189,6 +196,11 @@ def _reference_joints_xml(bodies, geoms) -> np.ndarray:
         j[JI[f"{side}_knee"]] = bodies[f"{s}tibia"]
         j[JI[f"{side}_foot"]] = bodies[f"{s}foot"]
         j[JI[f"{side}_toe"]] = bodies[f"{s}toes"]
+        # The rig places its elbow where upper arm and forearm are about equally long; keep its
+        # arm length but put the elbow where Winter's anthropometric table has it (upper arm
+        # 0.186 H, forearm 0.146 H): otherwise a straight arm's elbow sits ~5 cm off.
+        sh, ha = j[JI[f"{side}_shoulder"]], j[JI[f"{side}_hand"]]
+        j[JI[f"{side}_elbow"]] = sh + UPPER_ARM_FRACTION * (ha - sh)
     j[JI["neck"]] = 0.5 * (j[JI["left_shoulder"]] + j[JI["right_shoulder"]])
     j[JI["head"]] = geoms["head"][0]
     pelvis = 0.5 * (j[JI["left_hip"]] + j[JI["right_hip"]])
@@ -314,11 +326,18 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
         if not (joint_sets[a] & joint_sets[b])
         and capsule_capsule_distance(pa[a], pb[a], radii[a], pa[b], pb[b], radii[b])[0] > 0.0
     ]
+    # Constraint samples every ~8 cm along the centre lines.  Left out: the line between the
+    # shoulders (the joint centres sit at the outline when the arms are raised) and the far half
+    # of the palm (the hand bends at the wrist): there the centre line of a correct pose often
+    # projects outside the silhouette.
     s_cap, s_t = [], []
     for ci in range(c):
-        length = float(np.linalg.norm(pb[ci] - pa[ci]))
+        if names[ci] == "shoulders":
+            continue
+        t_max = 0.5 if names[ci].endswith("_palm") else 1.0
+        length = float(np.linalg.norm(pb[ci] - pa[ci])) * t_max
         n = max(1, int(np.ceil(length / 0.08))) + 1 if length > 1e-6 else 1
-        for t in np.linspace(0.0, 1.0, n) if n > 1 else [0.0]:
+        for t in np.linspace(0.0, t_max, n) if n > 1 else [0.0]:
             s_cap.append(ci)
             s_t.append(float(t))
 
@@ -334,6 +353,7 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
         links=links,
         link_len=link_len,
         link_tol=link_tol,
+        scale_links=np.array([i for i, (a, b) in enumerate(link_names) if not (set((a, b)) - TRUNK)], np.int64),
         collision_pairs=np.array(pairs, np.int64).reshape(-1, 2),
         samples_cap=np.array(s_cap, np.int64),
         samples_t=np.array(s_t, np.float64),
@@ -397,19 +417,26 @@ def arm_proposal(joints: np.ndarray, model: BodyModel, scale: float, side: str, 
     return out
 
 
-def reset_pose(model: BodyModel, centroid: np.ndarray, scale: float) -> np.ndarray:
-    """The prototypical pose at ``scale``, facing the camera, its surface centroid at ``centroid``.
+#: Orientations of the reset pose: upright; upside down by a half turn about the camera's x axis
+#: (a handstand entered forwards: the back faces the camera); upside down by a half turn about
+#: its z axis (a cartwheel: the front still faces the camera).
+RESET_ROTATIONS = (np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, -1.0, 1.0]))
+
+
+def reset_pose(model: BodyModel, centroid: np.ndarray, scale: float, orientation: int = 0) -> np.ndarray:
+    """The prototypical pose at ``scale``, its surface centroid at ``centroid``.
 
     Parameters
     ----------
     centroid : ndarray (3,), camera frame, metres: the centroid of the observed foreground points
         (a surface facing the camera, so the body's axis lies about one torso radius behind it).
+    orientation : int, index into :data:`RESET_ROTATIONS` (0: upright, facing the camera)
 
     Returns
     -------
     ndarray (J, 3), model joints, camera frame, metres
     """
-    j = model.ref_joints * scale
+    j = model.ref_joints @ RESET_ROTATIONS[orientation].T * scale
     pa, pb = model.endpoints(j)
     t = model.samples_t[:, None]
     pts = (1.0 - t) * pa[model.samples_cap] + t * pb[model.samples_cap]

@@ -70,19 +70,20 @@ def distribute(x, delta0, delta1, delta2, idx, coef, n):
 
 
 @numba.njit(cache=True)
-def correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf):
+def correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf):
     """Step 1: the closest capsule surface for each data point.
 
     Parameters
     ----------
     pts : (N, 3) data points, camera frame, metres
     a, b : (C, 3) capsule end points; radii : (C,) scaled radii
-    tau : outlier distance, metres: points farther than tau from every surface are dropped
+    tau, tau2 : outlier distance tau + tau2 z^2 (metres; z the point's depth, since range noise
+        grows as z^2): points farther than that from every surface are dropped
     corr_cap, corr_t, corr_sdf : (N,) outputs: capsule (-1 for an outlier), parameter, signed distance
 
     Returns
     -------
-    float: sum over points of min(sdf, tau)^2 (the robust data energy, before weighting)
+    float: sum over points of min(|sdf|, tau_i)^2 (the robust data energy, before weighting)
     """
     energy = 0.0
     nc = a.shape[0]
@@ -104,7 +105,8 @@ def correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf):
                 best = sdf
                 best_c = c
                 best_t = t
-        if abs(best) < tau:
+        tau_i = tau + tau2 * p2 * p2
+        if abs(best) < tau_i:
             corr_cap[i] = best_c
             corr_t[i] = best_t
             corr_sdf[i] = best
@@ -112,7 +114,7 @@ def correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf):
         else:
             corr_cap[i] = -1
             corr_sdf[i] = best
-            energy += tau * tau
+            energy += tau_i * tau_i
     return energy
 
 
@@ -298,15 +300,22 @@ def project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds
 
 
 @numba.njit(cache=True)
-def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, inside, depth_mm, fx, fy, cx, cy,
+def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, front_ds, ds, fx, fy, cx, cy,
                      tol0, tol2, max_push, alpha, tmp_idx, tmp_coef, p):
     """Centre-line points inside the silhouette whose capsule surface lies in front of the
-    observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are pushed back along their camera ray until the
-    surface is at the observed depth (the axis one radius behind it).  A pixel whose depth lies
-    more than ``max_push`` metres behind the model is not trusted to be the person (a mask that
-    spills onto the background) and is skipped.  Returns points moved."""
-    h = inside.shape[0]
-    w = inside.shape[1]
+    observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are
+    pushed back along their camera ray until the surface is at the observed depth (the axis one
+    radius behind it).
+
+    ``front_ds`` (h, w) uint16 is the nearest foreground depth (mm) around each cell of the
+    image at 1/ds resolution, 0 where there is no foreground (see
+    :func:`rangetrack.tracker.preprocess.front_depth_lowres`): a single noisy or mixed pixel
+    never pushes.  A depth more than ``max_push`` metres behind the model's surface is not
+    trusted to be the person (a mask spilling onto the background) and is skipped.
+    Returns the number of points moved.
+    """
+    h = front_ds.shape[0]
+    w = front_ds.shape[1]
     moved = 0
     for s in range(samp_cap.shape[0]):
         c = samp_cap[s]
@@ -314,13 +323,11 @@ def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, inside, depth_m
         z = p[2]
         if z < 0.05:
             continue
-        ui = int(np.floor(fx * p[0] / z + cx + 0.5))
-        vi = int(np.floor(fy * p[1] / z + cy + 0.5))
+        ui = int(np.floor((fx * p[0] / z + cx + 0.5) / ds))
+        vi = int(np.floor((fy * p[1] / z + cy + 0.5) / ds))
         if ui < 0 or ui >= w or vi < 0 or vi >= h:
             continue
-        if not inside[vi, ui]:
-            continue
-        dobs = depth_mm[vi, ui] * 0.001
+        dobs = front_ds[vi, ui] * 0.001
         if dobs <= 0.0:
             continue
         r = radii[c]
@@ -344,8 +351,8 @@ def prior_energy(x, x_prior):
 
 @numba.njit(cache=True)
 def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_target, link_eps,
-             pairs, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, inside, depth_mm, fx, fy, cx, cy,
-             n_iter, lam, gamma, alpha, tau, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
+             pairs, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, front_ds, fx, fy, cx, cy,
+             n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
              do_links, do_collision, do_silhouette, do_zsurface, work):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
     gradient step, cyclic projection; then the final correspondences.
@@ -360,7 +367,7 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
             x_prev[j, d] = x[j, d]
     for it in range(n_iter):
         endpoints(x, cap_idx, cap_w, a, b)
-        correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf)
+        correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
         gradient(pts, a, b, cap_idx, cap_w, corr_cap, corr_t, corr_sdf, x, x_prior, w_data, w_prior,
                  grad, hdiag, tmp_idx, tmp_coef)
         momentum_step(x, x_prev, grad, hdiag, lam, gamma, vel)
@@ -372,10 +379,10 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
             project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
                                sil_tol, alpha, tmp_idx, tmp_coef, p0)
         if do_zsurface:
-            project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, inside, depth_mm, fx, fy, cx, cy,
+            project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, front_ds, ds, fx, fy, cx, cy,
                              z_tol, z_tol2, z_max, alpha, tmp_idx, tmp_coef, p0)
     endpoints(x, cap_idx, cap_w, a, b)
-    e = correspond(pts, a, b, radii, tau, corr_cap, corr_t, corr_sdf)
+    e = correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
     return w_data * e + w_prior * prior_energy(x, x_prior)
 
 
@@ -398,3 +405,4 @@ def make_work(n_joints: int, n_caps: int, n_points: int):
         np.zeros(3),
         np.zeros(3),
     )
+

@@ -44,7 +44,10 @@ class TrackerConfig:
     (metres): prior weight 1 / sigma_motion^2."""
     outlier_distance: float = 0.10
     """Points farther than this from every capsule surface are dropped as outliers (metres); the
-    heavy tail of the likelihood."""
+    heavy tail of the likelihood.  At depth z the threshold is this plus
+    ``outlier_distance_z2 * z^2``."""
+    outlier_distance_z2: float = 0.0
+    """Depth-dependent part of the outlier distance (1/metre): range noise grows as z^2."""
     jump_probability: float = 0.02
     """P(m > 0), spread uniformly over the library; P(0) = 1 - jump_probability."""
 
@@ -60,7 +63,7 @@ class TrackerConfig:
     """lambda: gradient step, as a fraction of the diagonal Gauss-Newton step per joint."""
     momentum: float = 0.3
     """gamma: momentum of the gradient ascent."""
-    relaxation: float = 0.0
+    relaxation: float = 0.7
     """alpha of the cyclic projection x := alpha x + (1 - alpha) proj(x) (0 = full projection)."""
 
     # --- constraints ---
@@ -80,7 +83,7 @@ class TrackerConfig:
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres)."""
 
-    silhouette_tolerance: float = 1.5
+    silhouette_tolerance: float = 2.5
     """Centre-line points this close to the silhouette (full-resolution pixels) count as inside:
     foreground masks are uncertain by a pixel or two at their boundary."""
 
@@ -89,8 +92,11 @@ class TrackerConfig:
     """Lower bound of the body scale h (reference height 1.70 m)."""
     scale_max: float = 1.25
     """Upper bound of the body scale h."""
-    scale_rate: float = 0.02
-    """Per-frame rate of the slow update of h towards the scale of the fitted link lengths."""
+    scale_rate: float = 0.01
+    """Per-frame rate of the slow update of h towards the scale of the fitted trunk links."""
+    scale_drift: float = 0.1
+    """h stays within this fraction of its first estimate (from the silhouette's height): the
+    fitted lengths alone would let h run away when the model stretches to explain stray points."""
 
     timing: bool = False
     """Measure every stage (slower: the stages run as separate kernel calls)."""

@@ -10,6 +10,7 @@ from time import perf_counter
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose
+from ..body.model import RESET_ROTATIONS
 from ..body.model import BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -20,7 +21,8 @@ from .config import TrackerConfig
 from .preprocess import FrameData, preprocess
 
 #: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
-#: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data.
+#: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data (upright
+#: or upside down, in turn: :data:`rangetrack.body.model.RESET_ROTATIONS`).
 N_PROPOSALS = 7
 #: Proposal number of a body-part detection update.
 DETECTION_PROPOSAL = 8
@@ -135,6 +137,7 @@ class Tracker:
         """Forget the person: the next frame with foreground re-initialises from the reset pose."""
         self._x: np.ndarray | None = None
         self._scale: float | None = None
+        self._scale0 = 1.0
         self._lost = True
         self._frame = 0
 
@@ -157,8 +160,8 @@ class Tracker:
             e = K.optimize(
                 x, xp, fd.points, self._cap_idx, self._cap_w, radii, coll, self._links, target,
                 self._link_eps, self._pairs, self._samp_cap, self._samp_t, fd.inside_ds, fd.labels_ds, fd.table_ds,
-                fd.ds, fd.inside, fd.depth_mm, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
-                c.relaxation, c.outlier_distance, self._w_data, self._w_prior, c.zsurface_tolerance,
+                fd.ds, fd.front_ds, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
+                c.relaxation, c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, c.zsurface_tolerance,
                 c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self._work,
             )
@@ -181,7 +184,7 @@ class Tracker:
         t = perf_counter()
         for _ in range(n_iter):
             K.endpoints(x, self._cap_idx, self._cap_w, a, b)
-            K.correspond(pts, a, b, radii, c.outlier_distance, cc, ct, cs)
+            K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
             t = tick("correspondence", t)
             K.gradient(pts, a, b, self._cap_idx, self._cap_w, cc, ct, cs, x, xp, self._w_data, self._w_prior,
                        grad, hdiag, ti, tc)
@@ -198,13 +201,13 @@ class Tracker:
                                      c.silhouette_tolerance / fd.ds, c.relaxation, ti, tc, p0)
                 t = tick("silhouette", t)
             if c.zsurface:
-                K.project_zsurface(x, self._cap_idx, self._cap_w, radii, self._samp_cap, self._samp_t, fd.inside,
-                                   fd.depth_mm, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance, c.zsurface_tolerance_z2,
+                K.project_zsurface(x, self._cap_idx, self._cap_w, radii, self._samp_cap, self._samp_t, fd.front_ds,
+                                   fd.ds, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance, c.zsurface_tolerance_z2,
                                    c.zsurface_max_push, c.relaxation,
                                    ti, tc, p0)
                 t = tick("zsurface", t)
         K.endpoints(x, self._cap_idx, self._cap_w, a, b)
-        e = K.correspond(pts, a, b, radii, c.outlier_distance, cc, ct, cs)
+        e = K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
         tick("correspondence", t)
         return float(self._w_data * e + self._w_prior * K.prior_energy(x, xp))
 
@@ -216,14 +219,16 @@ class Tracker:
         near = points[np.abs(points[:, 2] - z) < 0.5]
         return near.mean(axis=0) if len(near) else points.mean(axis=0)
 
-    def _reset_on(self, fd: FrameData, scale: float) -> np.ndarray:
-        return reset_pose(self.body, self._robust_centroid(fd.points), scale)
+    def _reset_on(self, fd: FrameData, scale: float, orientation: int = 0) -> np.ndarray:
+        return reset_pose(self.body, self._robust_centroid(fd.points), scale, orientation)
 
     def _jump(self, m: int, x: np.ndarray, fd: FrameData, scale: float) -> np.ndarray:
         if m <= 6:
             side = "left" if m <= 3 else "right"
             return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
-        return self._reset_on(fd, scale)
+        # the reset's orientation cycles through upright and the two upside-down ones
+        orientation = (self._frame // N_PROPOSALS) % len(RESET_ROTATIONS)
+        return self._reset_on(fd, scale, orientation)
 
     @staticmethod
     def _apply_detections(x: np.ndarray, det: np.ndarray) -> np.ndarray:
@@ -244,11 +249,16 @@ class Tracker:
         return float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
 
     def _update_scale(self, x: np.ndarray) -> None:
+        """Slow update of h towards the median ratio of the fitted to the reference lengths of
+        the links named by ``body.scale_links`` (the trunk: limbs stretch to reach stray points)."""
         c = self.config
-        lengths = np.linalg.norm(x[self._links[:, 0]] - x[self._links[:, 1]], axis=1)
-        ratio = float(np.median(lengths / self.body.link_len))
+        sel = self.body.scale_links
+        lengths = np.linalg.norm(x[self._links[sel, 0]] - x[self._links[sel, 1]], axis=1)
+        ratio = float(np.median(lengths / self.body.link_len[sel]))
         s = self._scale + c.scale_rate * (ratio - self._scale)
-        self._scale = float(np.clip(s, c.scale_min, c.scale_max))
+        lo = max(c.scale_min, self._scale0 * (1.0 - c.scale_drift))
+        hi = min(c.scale_max, self._scale0 * (1.0 + c.scale_drift))
+        self._scale = float(np.clip(s, lo, hi))
 
     # ------------------------------------------------------------------ the step
     def step(self, depth_mm: np.ndarray, mask: np.ndarray, detections=None) -> Pose:
@@ -273,7 +283,8 @@ class Tracker:
         timings: dict = {}
         t0 = perf_counter()
         depth_mm, mask = _checked_frame(depth_mm, mask)
-        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette)
+        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette,
+                        c.zsurface)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
         stage = timings if timing else None
@@ -285,7 +296,7 @@ class Tracker:
 
         if self._x is None or self._lost:
             if self._scale is None:
-                self._scale = self._initial_scale(fd)
+                self._scale = self._scale0 = self._initial_scale(fd)
             x0 = self._reset_on(fd, self._scale)
             x, e = self._optimize(x0, x0, fd, self._scale, c.init_iterations, stage)
             best_x, best_g, best_m = x, -e + self._logp0, 0

@@ -1,0 +1,73 @@
+"""The tracker end to end on small rendered sequences."""
+
+import numpy as np
+import pytest
+
+from rangetrack.errors import InputError
+from rangetrack.evaluation.metrics import accuracy, joint_errors
+from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
+
+from .render import arm_motion_sequence
+
+
+def test_tracks_a_moving_arm():
+    seq = arm_motion_sequence(frames=14)
+    track = track_sequence(seq, TrackerConfig.preset("full"))
+    err = joint_errors(track.joints, seq.joints)
+    assert accuracy(err) >= 0.9
+    assert track.model_joints.shape == (14, 17, 3)
+    assert np.isfinite(track.objective).all() and not track.lost.any()
+    assert 0.85 < track.scale[-1] < 1.15
+
+
+def test_full_beats_aicp_with_an_arm_in_front_of_the_body():
+    seq = arm_motion_sequence(frames=16, arm_forward=True)
+    err_full = joint_errors(track_sequence(seq, TrackerConfig.preset("full")).joints, seq.joints)
+    err_aicp = joint_errors(track_sequence(seq, TrackerConfig.preset("aicp")).joints, seq.joints)
+    arm = [6, 7, 8]
+    assert np.nanmean(err_full[:, arm]) < np.nanmean(err_aicp[:, arm])
+
+
+def test_lost_and_found():
+    seq = arm_motion_sequence(frames=14, gap=(5, 9))
+    track = track_sequence(seq, TrackerConfig.preset("full"))
+    assert list(track.lost) == [False] * 5 + [True] * 4 + [False] * 5
+    assert np.isnan(track.objective[5:9]).all()
+    assert np.array_equal(track.joints[5], track.joints[4]) and np.array_equal(track.joints[8], track.joints[4])
+    err = joint_errors(track.joints, seq.joints)
+    assert accuracy(err[9:]) >= 0.9  # re-acquired from the reset pose
+
+
+def test_no_person_at_start_gives_nan_pose_and_timed_path_matches_fused():
+    seq = arm_motion_sequence(frames=4)
+    tr = Tracker(TrackerConfig(), seq.intrinsics)
+    pose = tr.step(np.zeros_like(seq.depth_mm[0]), np.zeros_like(seq.mask[0]))
+    assert pose.lost and np.isnan(pose.joints).all()
+    fused = track_sequence(seq, TrackerConfig())
+    poses = []
+    timed = track_sequence(seq, TrackerConfig(timing=True), poses=poses)
+    assert np.allclose(fused.joints, timed.joints) and np.allclose(fused.objective, timed.objective)
+    assert {"preprocess", "correspondence", "gradient", "links", "silhouette", "zsurface"} <= set(poses[1].timings)
+
+
+def test_detections_are_accepted_or_rejected_by_the_objective():
+    seq = arm_motion_sequence(frames=3)
+    tr = Tracker(TrackerConfig(jumps=False), seq.intrinsics)
+    tr.step(seq.depth_mm[0], seq.mask[0])
+    good = np.array([[8, *seq.joints[1, 8], 1.0]])
+    pose = tr.step(seq.depth_mm[1], seq.mask[1], detections=good)
+    assert pose.proposal in (0, 8)
+    bad = np.array([[8, 5.0, 5.0, 9.0, 1.0]])
+    pose = tr.step(seq.depth_mm[2], seq.mask[2], detections=bad)
+    assert pose.proposal == 0
+    with pytest.raises(InputError, match="expected"):
+        tr.step(seq.depth_mm[2], seq.mask[2], detections=np.zeros((2, 4)))
+
+
+def test_presets():
+    a = TrackerConfig.preset("aicp")
+    assert not (a.zsurface or a.silhouette or a.jumps) and a.self_collision
+    with pytest.raises(ValueError):
+        TrackerConfig.preset("nope")
+    with pytest.raises(ValueError):
+        TrackerConfig().with_(bogus=1)
