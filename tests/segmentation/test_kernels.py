@@ -65,7 +65,9 @@ def test_component_stats_match_numpy():
     pts = rng.normal(size=(12, 16, 3)).astype(np.float32)
     pts[..., 2] += 3.0
     up = np.array([0.0, -np.cos(0.2), -np.sin(0.2)])
-    stats = _kernels.component_stats(labels, 3, pts, up, 1.5, 1e-4)
+    z = np.ascontiguousarray(pts[..., 2])
+    rays = np.ascontiguousarray(pts / pts[..., 2:3])
+    stats = _kernels.component_stats(labels, 3, z, rays, up, 1.5, 1e-4)
     for k in range(1, 4):
         sel = labels == k
         p = pts[sel].astype(np.float64)
@@ -79,7 +81,9 @@ def test_component_stats_match_numpy():
         np.testing.assert_allclose(stats[k, 5:7], [hgt.min(), hgt.max()], rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(sorted(stats[k, 7:9]), sorted([lat.min(), lat.max()]), rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(stats[k, 9:11], [p[:, 2].min(), p[:, 2].max()], rtol=1e-6)
-        np.testing.assert_allclose(stats[k, 11], np.nonzero(sel)[1].mean())
+        rows, cols = np.nonzero(sel)
+        np.testing.assert_allclose(stats[k, 11], cols.mean())
+        np.testing.assert_array_equal(stats[k, 12:16], [rows.min(), rows.max(), cols.min(), cols.max()])
 
 
 def test_background_update_cases():

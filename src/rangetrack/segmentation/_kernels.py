@@ -89,14 +89,15 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2)
 
 
 @numba.njit(cache=True)
-def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
+def component_stats(labels, n, z_m, rays, up, up_offset, area_per_z2):
     """Metric statistics of labelled components.
 
     Parameters
     ----------
     labels : ndarray (H, W) int32, components 1..n, 0 = none
     n : int
-    points_cam : ndarray (H, W, 3) float32, camera frame, metres
+    z_m : ndarray (H, W) float32, depth in metres
+    rays : ndarray (H, W, 3) float32, each pixel's ray with unit z: the point is ``rays * z``
     up : ndarray (3,) float64, unit "up" direction in the camera frame (the floor normal)
     up_offset : float, metres: height of a point is ``up . p + up_offset`` (above the floor)
     area_per_z2 : float, surface area of a pixel facing the camera at 1 m, m^2 (1 / (fx fy))
@@ -129,9 +130,9 @@ def component_stats(labels, n, points_cam, up, up_offset, area_per_z2):
             k = labels[r, c]
             if k == 0:
                 continue
-            x = points_cam[r, c, 0]
-            y = points_cam[r, c, 1]
-            z = points_cam[r, c, 2]
+            z = z_m[r, c]
+            x = rays[r, c, 0] * z
+            y = rays[r, c, 1] * z
             s = stats[k]
             s[0] += 1.0
             s[1] += z * z * area_per_z2

@@ -30,7 +30,7 @@ class Components(NamedTuple):
 def label_components(
     candidate: np.ndarray,
     z_m: np.ndarray,
-    points_cam: np.ndarray,
+    rays: np.ndarray,
     up: np.ndarray,
     up_offset: float,
     area_per_z2: float,
@@ -44,7 +44,7 @@ def label_components(
     ----------
     candidate : ndarray (H, W) bool
     z_m : ndarray (H, W) float32, depth in metres
-    points_cam : ndarray (H, W, 3) float32, camera frame, metres
+    rays : ndarray (H, W, 3) float32, each pixel's ray with unit z (the point is ``rays * z``)
     up : ndarray (3,) float64, unit up direction in the camera frame
     up_offset : float, metres; heights are ``up . p + up_offset`` (above the floor when known)
     area_per_z2 : float, ``1 / (fx * fy)``
@@ -64,8 +64,9 @@ def label_components(
         float(jump_per_m2),
     )
     stats = _kernels.component_stats(
-        labels, n, np.ascontiguousarray(points_cam, dtype=np.float32), np.asarray(up, np.float64), float(up_offset), float(area_per_z2)
-    )
+        labels, n, np.ascontiguousarray(z_m, dtype=np.float32), np.ascontiguousarray(rays, dtype=np.float32),
+        np.asarray(up, np.float64), float(up_offset), float(area_per_z2),
+    )  # fmt: skip
     return Components(labels, int(n), stats)
 
 

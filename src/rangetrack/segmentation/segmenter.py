@@ -181,17 +181,18 @@ class Segmenter:
         self._area_per_z2 = 1.0 / (k.fx * k.fy)
         self._rng = np.random.default_rng(cfg.seed)
         self.floor: Plane | None = None
-        self._floor_cos = None  # (plane, per-pixel growth of the floor band with z^2)
+        self._floor_cache = None  # (plane, per-pixel height per metre of depth, band growth with z^2)
         self.last_mask: np.ndarray | None = None
         self._person_z = 0.0  # median depth of the last person, metres (0 before one was found)
         self.frames_seen = 0
 
     # -- steps ---------------------------------------------------------------------------------
-    def _update_floor(self, points: np.ndarray, valid: np.ndarray) -> None:
+    def _update_floor(self, z: np.ndarray, valid: np.ndarray) -> None:
         cfg = self.config
-        pts = points[valid]
-        if len(pts) > cfg.floor_sample_points:
-            pts = pts[self._rng.choice(len(pts), cfg.floor_sample_points, replace=False)]
+        idx = np.flatnonzero(valid)
+        if len(idx) > cfg.floor_sample_points:
+            idx = self._rng.choice(idx, cfg.floor_sample_points, replace=False)
+        pts = self._rays.reshape(-1, 3)[idx] * z.reshape(-1)[idx, None]
         plane = fit_floor_plane(
             pts,
             self._rng,
@@ -202,15 +203,21 @@ class Segmenter:
         if plane is not None:
             self.floor = plane
 
-    def _floor_band(self, points: np.ndarray, z: np.ndarray) -> np.ndarray:
+    def _floor_band(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
         cfg = self.config
         plane = self.floor
-        height = plane.height_m(points)
-        if self._floor_cos is None or self._floor_cos[0] is not plane:
-            # depth noise acts along the ray: only its component along the normal blurs the floor
-            self._floor_cos = (plane, cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ plane.normal.astype(np.float32)))
-        return height < cfg.floor_remove_m + self._floor_cos[1] * z * z, height
+        if self._floor_cache is None or self._floor_cache[0] is not plane:
+            normal = plane.normal.astype(np.float32)
+            self._floor_cache = (
+                plane,
+                self._rays @ normal,  # height above the floor per metre of depth, less the offset
+                # depth noise acts along the ray: only its component along the normal blurs the floor
+                cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ normal),
+            )
+        _, per_z, growth = self._floor_cache
+        height = z * per_z + np.float32(plane.offset)
+        return height < cfg.floor_remove_m + growth * z * z, height
 
     def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
         """Indices of the components that make up the person (possibly empty).
@@ -331,16 +338,15 @@ class Segmenter:
         if valid.sum() < max(cfg.min_valid_fraction * z.size, 10):
             self.last_mask = None
             return np.zeros(self.shape, bool)
-        points = self._rays * z[..., None]
 
         if self.floor is None or (self.frames_seen - 1) % cfg.floor_refit_frames == 0:
-            self._update_floor(points, valid)
+            self._update_floor(z, valid)
 
         thr = self.background.threshold_m(z)
         candidate, evidence = self.background.candidates(z, thr)
         weak_floor = None
         if self.floor is not None:
-            band, height = self._floor_band(points, z)
+            band, height = self._floor_band(z)
             weak_floor = candidate & band & (height > cfg.foot_min_m)
             candidate &= ~band
             up, up_offset = self.floor.normal, self.floor.offset
@@ -349,7 +355,7 @@ class Segmenter:
 
         edge = self._edge_pixels(z, valid)
         comps = label_components(
-            candidate & ~edge, z, points, up, up_offset, self._area_per_z2,
+            candidate & ~edge, z, self._rays, up, up_offset, self._area_per_z2,
             jump_base_m=cfg.jump_base_m, jump_per_m=cfg.jump_per_m, jump_per_m2=cfg.jump_per_m2,
         )  # fmt: skip
         too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
