@@ -18,7 +18,7 @@ from tqdm import tqdm
 from ..errors import InputError
 from ..io import atomic_path, save_sequence_npz
 from .generate import make_sequence
-from .motions import mocap_motions
+from .motions import PROCEDURAL, mocap_motions
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,10 @@ def _make_one(item: BenchmarkItem, out_dir: str) -> dict:
     rel = f"{item.split}/{item.name}.npz"
     save_sequence_npz(seq, Path(out_dir) / rel)
     entry = asdict(item)
+    procedural = PROCEDURAL.get(item.motion)
     entry.update(name=item.name, file=rel, frames=len(seq), resolution=list(item.resolution),
+                 kind="procedural" if procedural else "mocap",
+                 difficulty=procedural.difficulty if procedural else "easy",
                  subject_height=round(float(seq.extras["subject_height"]), 4))  # fmt: skip
     return entry
 
@@ -78,8 +81,8 @@ def write_benchmark(out_dir: str | os.PathLike, workers: int = 2, items=BENCHMAR
 
     Returns
     -------
-    manifest : list of dict, one per sequence (name, split, motion, seed, sensor, resolution,
-        frames, subject_height, file)
+    manifest : list of dict, one per sequence (name, split, motion, kind, difficulty, seed, sensor,
+        resolution, frames, subject_height in metres, file relative to ``out_dir``)
     """
     missing = sorted({i.motion for i in items if i.motion.startswith("cmu_")} - set(mocap_motions()))
     if missing:

@@ -13,7 +13,7 @@ from ..io import ArraySequence
 from ..joints import N_JOINTS
 from . import _kernels
 from .body import N_PARTS, PLANE, Subject, body_primitives
-from .motions import motion_points
+from .motions import PROCEDURAL, motion_points
 from .render import Scene, place_camera, render_depth, scene_primitives
 from .sensors import KINECT_BASELINE, imperfect_mask, kinect_measure, make_sensor, tof_measure
 from .skeleton import POINT_INDEX
@@ -79,7 +79,7 @@ def make_sequence(
     rng = np.random.default_rng(seed)
     subject = Subject.random(rng)
     points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)
-    if bvh is not None or motion not in _procedural_names():
+    if bvh is not None or motion not in PROCEDURAL:
         points = _face_forward(points)
     points = _turn(points, rng.uniform(-10.0, 10.0))
     body_kinds, body_params = body_primitives(points, subject)
@@ -155,9 +155,3 @@ def _floor_near(z: np.ndarray, floor: np.ndarray, points_cam: np.ndarray, k, rad
             d2 = x * x + y * y + (zz - p[2]) ** 2
         out[v0:v1, u0:u1] |= floor[v0:v1, u0:u1] & (d2 < radius * radius)
     return out
-
-
-def _procedural_names() -> set[str]:
-    from .motions import PROCEDURAL
-
-    return set(PROCEDURAL)

@@ -24,15 +24,15 @@ from scipy.interpolate import PchipInterpolator
 
 from ..errors import InputError
 from .bvh import points_from_bvh, read_bvh
-from .skeleton import NEUTRAL, PARAM_INDEX, PARAMS, POINT_INDEX, ground_contact, points_from_angles, pose_vector
+from .skeleton import PARAM_INDEX, PARAMS, POINT_INDEX, ground_contact, points_from_angles, pose_vector
 
 
 @dataclass(frozen=True)
 class Key:
     """A key pose reached ``dt`` seconds after the previous key.
 
-    ``pose`` overrides the motion's base pose (itself over :data:`.skeleton.NEUTRAL`); ``free``
-    keys keep their angles out of the per-seed amplitude variation (e.g. a full turn).
+    ``pose`` maps parameters of :data:`.skeleton.PARAMS` to values (degrees, metres); the others
+    keep the reset pose :data:`.skeleton.NEUTRAL`.
     """
 
     dt: float
@@ -47,7 +47,6 @@ class ProceduralMotion:
     ----------
     name : str
     difficulty : "easy", "medium" or "hard" (for balancing benchmark splits)
-    base : dict, angles every action key starts from
     enter : list of Key, from the reset pose into the motion (played once)
     cycle : list of Key, repeated until the sequence is long enough
     exact : tuple of str, parameters kept out of the amplitude variation (turns, travel)
@@ -56,7 +55,6 @@ class ProceduralMotion:
 
     name: str
     difficulty: str
-    base: dict
     enter: tuple
     cycle: tuple
     exact: tuple = ()
@@ -70,7 +68,7 @@ class ProceduralMotion:
         exact = np.array([p in self.exact or p in ("root_x", "root_z", "lift") for p in PARAMS])
 
         def vec(pose: dict) -> np.ndarray:
-            v = pose_vector(**{**self.base, **pose})
+            v = pose_vector(**pose)
             dev = (v - neutral) * amp
             return np.where(exact, v, neutral + dev)
 
@@ -202,29 +200,29 @@ _BEND = {"pitch": 55.0, "l_hip_flex": 55.0, "r_hip_flex": 55.0, "spine_bend": 35
 PROCEDURAL: dict[str, ProceduralMotion] = {
     m.name: m
     for m in (
-        ProceduralMotion("wave", "easy", {}, (), tuple(_waves("right", 6) + _waves("left", 6)),
+        ProceduralMotion("wave", "easy", (), tuple(_waves("right", 6) + _waves("left", 6)),
                          description="waving with one hand, then the other"),
-        ProceduralMotion("arms_cross", "medium", {}, (),
+        ProceduralMotion("arms_cross", "medium", (),
                          (Key(1.0, _CROSS), Key(0.8, _CROSS), Key(0.9, _OPEN), Key(0.5, _OPEN), Key(0.8, {}),
                           Key(0.5, {})), description="arms crossing in front of the body"),
-        ProceduralMotion("bend_forward", "medium", {}, (),
+        ProceduralMotion("bend_forward", "medium", (),
                          (Key(1.2, _BEND), Key(0.8, _BEND), Key(1.2, {}), Key(0.6, {})),
                          description="bending forward at the hips, arms hanging"),
-        ProceduralMotion("turn_sideways", "hard", {}, (),
+        ProceduralMotion("turn_sideways", "hard", (),
                          (Key(1.2, {"yaw": 90.0}), Key(0.8, {"yaw": 90.0}), Key(1.2, {}), Key(0.5, {}),
                           Key(1.2, {"yaw": -90.0}), Key(0.8, {"yaw": -90.0}), Key(1.2, {}), Key(0.5, {})),
                          exact=("yaw",), description="turning sideways to the camera and back (self-occlusion)"),
-        ProceduralMotion("kick", "hard", {}, (Key(0.6, _GUARD),), tuple(_kick("right") + _kick("left")),
+        ProceduralMotion("kick", "hard", (Key(0.6, _GUARD),), tuple(_kick("right") + _kick("left")),
                          description="front kicks, alternating legs, arms in guard"),
-        ProceduralMotion("tennis_swing", "hard", {}, (Key(0.8, {**_STANCE_WIDE, "r_sh_flex": 35.0, "r_elbow": 60.0,
+        ProceduralMotion("tennis_swing", "hard", (Key(0.8, {**_STANCE_WIDE, "r_sh_flex": 35.0, "r_elbow": 60.0,
                          "l_sh_flex": 35.0, "l_elbow": 70.0}),), tuple(_tennis()), exact=("yaw",),
                          description="fast forehand swings with torso twist"),
-        ProceduralMotion("sit_floor", "hard", {}, (),
+        ProceduralMotion("sit_floor", "hard", (),
                          (Key(1.3, _SQUAT), Key(1.0, _SIT), Key(2.0, _SIT), Key(1.0, _SQUAT), Key(1.2, {}),
                           Key(0.8, {})), description="sitting down on the floor and standing up"),
-        ProceduralMotion("hand_stand", "hard", {}, (), tuple(_handstand("left") + _handstand("right")),
+        ProceduralMotion("hand_stand", "hard", (), tuple(_handstand("left") + _handstand("right")),
                          exact=("pitch",), description="kicking up into a hand stand and back down"),
-        ProceduralMotion("cartwheel", "hard", {}, (), tuple(_cartwheel(1.0) + _cartwheel(-1.0)),
+        ProceduralMotion("cartwheel", "hard", (), tuple(_cartwheel(1.0) + _cartwheel(-1.0)),
                          exact=("roll",), description="cart-wheels to the side and back"),
     )
 }  # fmt: skip
@@ -306,4 +304,4 @@ def motion_points(
     return pts * (height / stature)
 
 
-__all__ = ["PROCEDURAL", "list_motions", "mocap_motions", "motion_points", "NEUTRAL"]
+__all__ = ["PROCEDURAL", "ProceduralMotion", "list_motions", "mocap_motions", "motion_points"]

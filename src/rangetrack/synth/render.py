@@ -80,7 +80,7 @@ def place_camera(
 ) -> CameraPose:
     """A camera facing the subject, varied per seed, that keeps the whole motion in view.
 
-    Distance (horizontal, to the middle of the subject's path) is drawn from ``distance_range``,
+    Distance (horizontal, to the middle of the body's path) is drawn from ``distance_range``,
     camera height from 0.7-1.7 m, aim near the body's middle with a few degrees of jitter and
     roll; the distance is then increased, in 10 cm steps, until every body point of every frame
     (padded by the limbs' radii) is in the image and at least 1.5 m from the camera.
@@ -89,8 +89,8 @@ def place_camera(
     ----------
     points_world : ndarray (T, N, 3), world frame (y up), metres
     """
-    pelvis_xz = points_world[:, :, [0, 2]].reshape(-1, 2)
-    mid_xz = 0.5 * (pelvis_xz.min(0) + pelvis_xz.max(0))
+    xz = points_world[:, :, [0, 2]].reshape(-1, 2)
+    mid_xz = 0.5 * (xz.min(0) + xz.max(0))
     top = float(points_world[..., 1].max())
     distance = float(rng.uniform(*distance_range))
     cam_h = float(rng.uniform(0.7, 1.7))
@@ -98,7 +98,7 @@ def place_camera(
     yaw_jit = np.deg2rad(rng.uniform(-4.0, 4.0))
     roll = float(rng.uniform(-2.0, 2.0))
     # Pad every point by a body radius so the surface, not just the skeleton, stays in view.
-    pad = np.array([[0.0, 0.0, 0.0]] + [[s * 0.12, 0.0, 0.0] for s in (-1, 1)] + [[0.0, s * 0.12, 0.0] for s in (-1, 1)])
+    pad = np.array([[0.0, 0.0, 0.0], [-0.12, 0.0, 0.0], [0.12, 0.0, 0.0], [0.0, -0.12, 0.0], [0.0, 0.12, 0.0]])
     sample = points_world[:: max(1, points_world.shape[0] // 60)]
     padded = (sample[:, :, None, :] + pad[None, None]).reshape(-1, 3)
     nearest_z = float(points_world[..., 2].max())
