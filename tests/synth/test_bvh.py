@@ -129,3 +129,58 @@ def test_resampled_canonical_points(cmu):
 def test_malformed_bvh_refused(text, match):
     with pytest.raises(InputError, match=match):
         parse_bvh(text, source="bad.bvh")
+
+
+def _mixamo_like_bvh() -> str:
+    """A Mixamo-named skeleton in centimetres, arms slightly out, standing: two frames."""
+    def joint(name, offset, children, indent):
+        pad = " " * indent
+        body = f"{pad}JOINT {name}\n{pad}{{\n{pad} OFFSET {offset[0]} {offset[1]} {offset[2]}\n"
+        body += f"{pad} CHANNELS 3 Zrotation Xrotation Yrotation\n"
+        if not children:
+            body += f"{pad} End Site\n{pad} {{\n{pad}  OFFSET 0 -8 0\n{pad} }}\n"
+        for c in children:
+            body += joint(*c, indent + 1)
+        return body + f"{pad}}}\n"
+
+    def arm(s, side):
+        return (f"{side}Shoulder", (s * 3, 12, 0), [(f"{side}Arm", (s * 14, 0, 0), [
+            (f"{side}ForeArm", (s * 6, -26, 0), [(f"{side}Hand", (s * 2, -24, 0), [])])])])
+
+    def leg(s, side):
+        return (f"{side}UpLeg", (s * 9, -6, 0), [(f"{side}Leg", (0, -42, 0), [
+            (f"{side}Foot", (0, -42, 0), [(f"{side}ToeBase", (0, -7, 13), [])])])])
+
+    spine = ("Spine", (0, 10, 0), [("Spine1", (0, 12, 0), [("Spine2", (0, 12, 0), [
+        ("Neck", (0, 15, 0), [("Head", (0, 10, 0), [("HeadTop_End", (0, 18, 0), [])])]),
+        arm(1, "Left"), arm(-1, "Right")])])])
+    text = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    for c in (spine, leg(1, "Left"), leg(-1, "Right")):
+        text += joint(*c, 1)
+    text += "}\n"
+    n_channels = 6 + 3 * (text.count("JOINT"))
+    frames = [" ".join(["0", "99", "0"] + ["0"] * (n_channels - 3)), " ".join(["5", "99", "0"] + ["0"] * (n_channels - 3))]
+    return text + "MOTION\nFrames: 2\nFrame Time: 0.0333333\n" + "\n".join(frames) + "\n"
+
+
+def test_user_bvh_with_mixamo_names_in_centimetres(tmp_path):
+    from rangetrack.joints import JOINT_INDEX
+    from rangetrack.synth import make_sequence
+
+    path = tmp_path / "mixamo.bvh"
+    path.write_text(_mixamo_like_bvh())
+    pts = points_from_bvh(read_bvh(path))
+    P = POINT_INDEX
+    assert pts[0, P["left_shoulder"]] == pytest.approx([17.0, 99 + 10 + 12 + 12 + 12, 0.0])  # LeftArm
+    assert pts[0, P["left_foot"]] == pytest.approx([9.0, 99 - 6 - 84, 0.0])
+    seq = make_sequence(bvh=path, frames=2, seed=0, resolution=(160, 120))
+    j = seq.joints[0]
+    assert j[JOINT_INDEX["left_shoulder"], 0] > j[JOINT_INDEX["right_shoulder"], 0]  # left on image right
+    assert 1.0 < j[JOINT_INDEX["left_foot"], 1] - j[JOINT_INDEX["head"], 1] < 1.9  # metres, upright
+
+
+def test_bvh_without_a_canonical_joint_refused(tmp_path):
+    path = tmp_path / "nohead.bvh"
+    path.write_text(_mixamo_like_bvh().replace("Neck", "Nape"))
+    with pytest.raises(InputError, match="nohead.bvh: no joint for 'neck'"):
+        points_from_bvh(read_bvh(path))

@@ -229,29 +229,43 @@ def forward_kinematics(motion: BvhMotion, frames: np.ndarray | slice | None = No
     return pos
 
 
-#: How the canonical joints (and the extra surface points the body needs) come from the
-#: CMU skeleton: each a list of (joint, weight) whose weighted sum is the point.
-CMU_MAP: dict[str, tuple[tuple[str, float], ...]] = {
-    "head": (("Head", 0.5), ("Head_end", 0.5)),
-    "neck": (("Neck", 1.0),),
-    "left_shoulder": (("LeftShoulder", 1.0),),
-    "left_elbow": (("LeftElbow", 1.0),),
-    "left_hand": (("LeftWrist", 1.0),),
-    "right_shoulder": (("RightShoulder", 1.0),),
-    "right_elbow": (("RightElbow", 1.0),),
-    "right_hand": (("RightWrist", 1.0),),
-    "left_hip": (("LeftHip", 1.0),),
-    "left_knee": (("LeftKnee", 1.0),),
-    "left_foot": (("LeftAnkle", 1.0),),
-    "right_hip": (("RightHip", 1.0),),
-    "right_knee": (("RightKnee", 1.0),),
-    "right_foot": (("RightAnkle", 1.0),),
-    "head_top": (("Head_end", 1.0),),
-    "left_hand_tip": (("LFingers_end", 1.0),),
-    "right_hand_tip": (("RFingers_end", 1.0),),
-    "left_toe": (("LeftToe_end", 1.0),),
-    "right_toe": (("RightToe_end", 1.0),),
+#: Where each canonical joint (and each extra surface point the body needs) comes from, for the
+#: two common BVH namings: the CMU conversions (``LeftShoulder`` is the humerus head, as in
+#: ``shared/data/mocap``) and Mixamo-style rigs (``LeftArm`` is the humerus head and
+#: ``LeftShoulder`` the clavicle). Each point lists alternatives, tried in order; an alternative
+#: is a weighted sum of joints. Names are matched without regard to case.
+JOINT_SOURCES: dict[str, tuple[tuple[tuple[str, float], ...], ...]] = {
+    "head": ((("Head", 0.5), ("Head_end", 0.5)), (("Head", 0.5), ("HeadTop_End", 0.5))),
+    "neck": ((("Neck", 1.0),),),
+    "head_top": ((("Head_end", 1.0),), (("HeadTop_End", 1.0),)),
 }
+for _side, _s in (("Left", "L"), ("Right", "R")):
+    _lower = _side.lower()
+    JOINT_SOURCES.update({
+        f"{_lower}_shoulder": (((f"{_side}Arm", 1.0),), ((f"{_side}Shoulder", 1.0),)),
+        f"{_lower}_elbow": (((f"{_side}ForeArm", 1.0),), ((f"{_side}Elbow", 1.0),)),
+        f"{_lower}_hand": (((f"{_side}Wrist", 1.0),), ((f"{_side}Hand", 1.0),)),
+        f"{_lower}_hip": (((f"{_side}UpLeg", 1.0),), ((f"{_side}Hip", 1.0),)),
+        f"{_lower}_knee": (((f"{_side}Leg", 1.0),), ((f"{_side}Knee", 1.0),)),
+        f"{_lower}_foot": (((f"{_side}Foot", 1.0),), ((f"{_side}Ankle", 1.0),)),
+        f"{_lower}_hand_tip": (((f"{_s}Fingers_end", 1.0),), ((f"{_side}HandMiddle4", 1.0),),
+                               ((f"{_side}HandMiddle3", 1.0),)),
+        f"{_lower}_toe": (((f"{_side}Toe_end", 1.0),), ((f"{_side}Toe_End", 1.0),),
+                          ((f"{_side}ToeBase_end", 1.0),), ((f"{_side}ToeBase", 1.0),), ((f"{_side}Toe", 1.0),)),
+    })  # fmt: skip
+del _side, _s, _lower
+
+
+def _resolve(motion: BvhMotion, name: str) -> tuple[tuple[int, float], ...]:
+    """Joint indices and weights of a canonical point in this file's hierarchy."""
+    index = {n.lower(): i for i, n in enumerate(motion.names)}
+    for option in JOINT_SOURCES[name]:
+        if all(j.lower() in index for j, _ in option):
+            return tuple((index[j.lower()], w) for j, w in option)
+    if name.endswith("_hand_tip"):
+        return ()  # extrapolated along the forearm by the caller
+    wanted = " or ".join("+".join(j for j, _ in o) for o in JOINT_SOURCES[name])
+    raise InputError(motion.source, f"no joint for '{name}' in the BVH hierarchy, expected {wanted}")
 
 
 def resample_times(motion: BvhMotion, fps: float) -> np.ndarray:
@@ -261,22 +275,29 @@ def resample_times(motion: BvhMotion, fps: float) -> np.ndarray:
     return np.arange(n_out) / fps / motion.frame_time
 
 
-def points_from_bvh(motion: BvhMotion, fps: float = 30.0, mapping: dict | None = None) -> np.ndarray:
+def points_from_bvh(motion: BvhMotion, fps: float = 30.0) -> np.ndarray:
     """The body points of :data:`rangetrack.synth.skeleton.POINT_NAMES`, resampled to ``fps``.
+
+    Joints are found by name (:data:`JOINT_SOURCES`); a file without finger joints gets its hand
+    tips extrapolated along the forearm (a hand is about 0.74 forearm lengths).
 
     Parameters
     ----------
-    motion : BvhMotion (y up, metres)
+    motion : BvhMotion (y up; any length unit, the caller rescales)
     fps : float, target frame rate (linear interpolation of joint positions between source frames)
-    mapping : dict, default :data:`CMU_MAP`
 
     Returns
     -------
-    points_world : ndarray (T, P, 3) float64, the file's frame (y up), metres
-    """
-    from .skeleton import POINT_NAMES
+    points_world : ndarray (T, P, 3) float64, the file's frame (y up) and units
 
-    mapping = CMU_MAP if mapping is None else mapping
+    Raises
+    ------
+    InputError
+        When a canonical joint has no counterpart in the hierarchy.
+    """
+    from .skeleton import POINT_NAMES, PROPORTIONS
+
+    sources = {name: _resolve(motion, name) for name in POINT_NAMES if name not in ("torso", "pelvis")}
     pos = forward_kinematics(motion)
     src = resample_times(motion, fps)
     i0 = np.minimum(np.floor(src).astype(np.int64), motion.n_frames - 1)
@@ -284,10 +305,15 @@ def points_from_bvh(motion: BvhMotion, fps: float = 30.0, mapping: dict | None =
     w = (src - i0)[:, None, None]
     pos = pos[i0] * (1 - w) + pos[i1] * w
     out = np.full((pos.shape[0], len(POINT_NAMES), 3), np.nan)
-    for k, name in enumerate(POINT_NAMES):
-        if name in ("torso", "pelvis"):
-            continue
-        out[:, k] = sum(wt * pos[:, motion.index(j)] for j, wt in mapping[name])
+    index = {n: i for i, n in enumerate(POINT_NAMES)}
+    for name, option in sources.items():
+        if option:
+            out[:, index[name]] = sum(wt * pos[:, j] for j, wt in option)
+    for side in ("left", "right"):
+        if not sources[f"{side}_hand_tip"]:
+            wrist, elbow = out[:, index[f"{side}_hand"]], out[:, index[f"{side}_elbow"]]
+            ratio = PROPORTIONS["hand"] / PROPORTIONS["forearm"]
+            out[:, index[f"{side}_hand_tip"]] = wrist + ratio * (wrist - elbow)
     return complete_points(out)
 
 
