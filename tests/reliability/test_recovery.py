@@ -1,0 +1,80 @@
+"""Track loss and recovery on built scenarios (tests/reliability/scenarios.py).
+
+The bounds come from measurements (docs/reliability.md, benchmarks/bench_recovery.py) with a
+margin: each is about twice the frames measured at 160x120 when written, plus ten, so a
+regression in re-acquisition or the jump proposals fails here while tuning noise does not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rangetrack.camera import project
+from rangetrack.joints import JOINT_INDEX
+from rangetrack.synth import make_sequence
+from rangetrack.tracker import TrackerConfig, track_sequence
+
+from .scenarios import (
+    arm_hidden, hide_arm, hide_body, intervals, leave_and_return, per_frame_accuracy, recovery_frames,
+)
+
+START, GAP = 30, 30  # hidden for one second from frame 30 (30 fps)
+BACK = START + GAP
+#: measured when written (frames to >= 0.9 accuracy after the return): body 2-14, arm 3-8,
+#: leave 4-22, turn 0-1
+BOUND = {"body": 30, "arm": 25, "leave": 45, "turn": 15}
+
+
+@pytest.fixture(scope="module")
+def wave():
+    return make_sequence("wave", frames=100, seed=0, resolution=(160, 120))
+
+
+def test_whole_body_hidden_one_second(wave):
+    seq = hide_body(wave, START, GAP)
+    track = track_sequence(seq, TrackerConfig())
+    assert track.lost[START:BACK].all() and not track.lost[BACK:].any()
+    # held, not forgotten: the last pose stays, finite
+    assert np.isfinite(track.joints[START:BACK]).all()
+    assert np.array_equal(track.joints[BACK - 1], track.joints[START - 1])
+    acc = per_frame_accuracy(track.joints, seq.joints)
+    frames = recovery_frames(acc, BACK)
+    assert frames is not None and frames <= BOUND["body"], acc[BACK:].round(2)
+
+
+def test_raised_arm_hidden_one_second(wave):
+    seq = hide_arm(wave, "right", START, GAP)
+    # the arm is really gone from the data: no person pixel at the hand's or the elbow's place
+    for name in ("right_hand", "right_elbow"):
+        uv = np.rint(project(wave.joints[START:BACK, JOINT_INDEX[name]], wave.intrinsics)).astype(int)
+        assert not seq.mask[np.arange(START, BACK), uv[:, 1], uv[:, 0]].any()
+        assert wave.mask[np.arange(START, BACK), uv[:, 1], uv[:, 0]].mean() > 0.5
+    track = track_sequence(seq, TrackerConfig())
+    assert not track.lost.any()
+    acc = per_frame_accuracy(track.joints, seq.joints)
+    frames = recovery_frames(acc, BACK)
+    assert frames is not None and frames <= BOUND["arm"], acc[BACK:].round(2)
+
+
+def test_leaving_the_view_and_coming_back_elsewhere(wave):
+    seq, shift = leave_and_return(wave, START, GAP)
+    assert abs(shift) > 0.5  # metres: far enough that holding the old pose is wrong
+    track = track_sequence(seq, TrackerConfig())
+    assert track.lost[START:BACK].all() and not track.lost[BACK:].any()
+    acc = per_frame_accuracy(track.joints, seq.joints)
+    frames = recovery_frames(acc, BACK)
+    assert frames is not None and frames <= BOUND["leave"], acc[BACK:].round(2)
+    # and it stays with the person in the new place
+    assert np.mean(acc[BACK + frames:] >= 0.8) > 0.8
+
+
+def test_arm_behind_the_body_when_turning_sideways():
+    seq = make_sequence("turn_sideways", frames=150, seed=0, resolution=(160, 120))
+    hidden = [iv for side in ("left", "right") for iv in intervals(arm_hidden(seq, side))]
+    assert hidden, "the motion should hide an arm behind the body"
+    track = track_sequence(seq, TrackerConfig())
+    acc = per_frame_accuracy(track.joints, seq.joints)
+    for a, b in hidden:
+        frames = recovery_frames(acc, b)
+        assert frames is not None and frames <= BOUND["turn"], (a, b, acc[b:].round(2))
