@@ -71,7 +71,7 @@ class SegmenterConfig:
     """Growth of the discontinuity threshold with depth (grazing surfaces step more per pixel)."""
     jump_per_m2: float = 0.01
     """Growth with depth squared (noise and quantisation of the depth)."""
-    edge_factor: float = 1.0
+    edge_factor: float = 0.4
     """Pixels whose 3x3 neighbourhood spans this many discontinuity thresholds are edge pixels."""
     joint_radius_m: float = 0.06
     """A joint looks for components within this radius (metres at its depth) of its projection."""
