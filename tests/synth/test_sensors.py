@@ -98,3 +98,32 @@ def test_sensor_arguments_refused():
     with pytest.raises(InputError, match="4:3"):
         make_sensor("kinect", (320, 200))
     assert make_sensor("tof").width == 176 and make_sensor("tof").height == 144
+
+
+def test_incidence_angle_of_a_tilted_plane_and_grazing_dropout():
+    w, h = 320, 240
+    k = kinect_v1_intrinsics(w, h)
+    n = np.array([0.0, -np.sin(np.deg2rad(80)), -np.cos(np.deg2rad(80))])  # a floor, 80 deg to the axis
+    kinds = np.array([PLANE], dtype=np.int64)
+    params = np.zeros((1, N_PARAMS))
+    params[0, 0:4] = [*n, float(n @ [0.0, 0.2, 3.0])]
+    z, _ = render_depth(kinds, params, k, w, h)
+    z = np.where(np.isfinite(z), z, 1e3)
+    side = np.zeros(z.shape, np.int8)
+    _kernels.edge_sides(z, 0.05, 0.02, side)
+    cos = np.empty_like(z)
+    _kernels.incidence_cos(z, side, k.fx, k.fy, k.cx, k.cy, cos)
+    v, u = np.mgrid[0:h, 0:w]
+    rays = np.stack([(u - k.cx) / k.fx, (v - k.cy) / k.fy, np.ones_like(z)], axis=-1)
+    expected = np.abs(rays @ n) / np.linalg.norm(rays, axis=-1)
+    seen = (z < 8.0) & (side == 0)
+    seen[[0, -1], :] = seen[:, [0, -1]] = False
+    assert seen.sum() > 10000
+    assert cos[seen] == pytest.approx(expected[seen], abs=1e-6)
+    # Grazing floor pixels drop out far more often than steep ones.
+    d = kinect_measure(np.where(z < 1e3, z, np.inf), np.zeros(z.shape, bool), make_sensor("kinect", (w, h)),
+                       np.random.default_rng(0))  # fmt: skip
+    grazing = seen & (expected < 0.15)
+    steep = seen & (expected > 0.3)
+    assert grazing.sum() > 300 and steep.sum() > 1000
+    assert (d[grazing] == 0).mean() > 0.3 and (d[steep] == 0).mean() < 0.05

@@ -280,8 +280,49 @@ def edge_sides(z, abs_m, rel, side):
 
 
 @numba.njit(cache=True)
+def incidence_cos(z, side, fx, fy, cx, cy, cos_out):
+    """|cos| of the angle between each pixel's ray and its surface normal (1 where unknown).
+
+    The normal is the cross product of the back-projected neighbours' differences, taken only
+    between pixels of the same surface (no depth edge, ``side`` 0).
+
+    Parameters
+    ----------
+    z : (H, W) float64, metres; side : (H, W) int8 from :func:`edge_sides`
+    fx, fy, cx, cy : intrinsics; cos_out : (H, W) float64, out
+    """
+    height, width = z.shape
+    for v in range(height):
+        for u in range(width):
+            cos_out[v, u] = 1.0
+            if side[v, u] != 0:
+                continue
+            ul = u - 1 if u > 0 and side[v, u - 1] == 0 else u
+            ur = u + 1 if u + 1 < width and side[v, u + 1] == 0 else u
+            vu = v - 1 if v > 0 and side[v - 1, u] == 0 else v
+            vd = v + 1 if v + 1 < height and side[v + 1, u] == 0 else v
+            if ul == ur or vu == vd:
+                continue
+            ax = (ur - cx) / fx * z[v, ur] - (ul - cx) / fx * z[v, ul]
+            ay = (v - cy) / fy * (z[v, ur] - z[v, ul])
+            az = z[v, ur] - z[v, ul]
+            bx = (u - cx) / fx * (z[vd, u] - z[vu, u])
+            by = (vd - cy) / fy * z[vd, u] - (vu - cy) / fy * z[vu, u]
+            bz = z[vd, u] - z[vu, u]
+            nx = ay * bz - az * by
+            ny = az * bx - ax * bz
+            nz = ax * by - ay * bx
+            px = (u - cx) / fx
+            py = (v - cy) / fy
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(px * px + py * py + 1.0)
+            if nn > 0.0:
+                cos_out[v, u] = abs(nx * px + ny * py + nz) / nn
+
+
+@numba.njit(cache=True)
 def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_coef, fb, subpixel,
-                  p_far, p_near, p_around, abs_m, rel, depth_mm):
+                  p_far, p_near, p_around, abs_m, rel, fx, fy, cx, cy, cos_start, cos_end, p_graze,
+                  depth_mm):
     """The Kinect v1 model per pixel (see :mod:`.sensors`): noise, disparity grid, dropouts.
 
     Parameters
@@ -295,6 +336,9 @@ def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_c
     p_far, p_near, p_around : dropout probability behind an edge, in front of it, and beside a
         pixel behind an edge
     abs_m, rel : an edge is a jump larger than abs_m + rel z
+    fx, fy, cx, cy : intrinsics of the image
+    cos_start, cos_end, p_graze : surfaces seen at a grazing angle drop out, with a probability
+        rising from 0 at |cos(incidence)| = cos_start to p_graze at cos_end and below
     depth_mm : (H, W) uint16, out
     """
     height, width = z_true.shape
@@ -305,6 +349,8 @@ def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_c
             z[v, u] = zt if zt < 1e3 else 1e3
     side = np.empty((height, width), dtype=np.int8)
     edge_sides(z, abs_m, rel, side)
+    cos_inc = np.empty((height, width))
+    incidence_cos(z, side, fx, fy, cx, cy, cos_inc)
     # Beside a far-side pixel: marked from the (few) far-side pixels, not searched for.
     around = np.zeros((height, width), dtype=np.bool_)
     for v in range(height):
@@ -327,6 +373,11 @@ def kinect_pixels(z_true, shadow, noise, uniform, speckle, z_min, z_max, sigma_c
                 p = p_around
             else:
                 p = 0.0
+            c = cos_inc[v, u]
+            if c < cos_start:
+                g = p_graze * min(1.0, (cos_start - c) / (cos_start - cos_end))
+                if g > p:
+                    p = g
             if uniform[v, u] < p:
                 continue
             sigma = sigma_coef * zt * zt

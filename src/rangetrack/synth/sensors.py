@@ -8,7 +8,8 @@ Kinect v1 (structured light)
     measurement matches sigma(z). The projector sits 7.5 cm to the camera's +x: surfaces it
     cannot light (the band beside an object's edge) read 0. Pixels along depth edges drop out at
     random (most on the
-    far side), as do small speckle blobs; the range is 0.5-8 m.
+    far side), as do surfaces seen at a grazing angle (beyond 75 deg from the ray) and small
+    speckle blobs; the range is 0.5-8 m.
 ToF (SwissRanger SR4000-like)
     176 x 144, 43.6 deg horizontal field of view, Gaussian noise along the ray growing with the
     square of the distance (sigma = 2 mm + 1.5e-3 r^2 m), flying pixels: at a depth edge a
@@ -36,6 +37,8 @@ KINECT_BASELINE = 0.075
 KINECT_SUBPIXEL = 8.0
 KINECT_SIGMA_COEF = 1.43e-3  # m per m^2
 KINECT_RANGE = (0.5, 8.0)
+#: Grazing surfaces: dropout from |cos| 0.26 (75 deg), rising to 0.85 at |cos| 0.07 (86 deg).
+KINECT_GRAZING = (0.26, 0.07, 0.85)
 
 TOF_HFOV_DEG = 43.6
 TOF_SIGMA = (2e-3, 1.5e-3)  # sigma = a + b r^2, metres
@@ -141,10 +144,12 @@ def kinect_measure(
     # The correlation window fails mostly on the far side of an edge, where part of it sees
     # the occluder; the near side keeps most of its pixels.
     p = sensor.edge_dropout
+    k = sensor.intrinsics
     _kernels.kinect_pixels(
         np.ascontiguousarray(z_true, dtype=np.float64), np.ascontiguousarray(shadow, dtype=np.bool_),
         noise, uniform, speckle, KINECT_RANGE[0], KINECT_RANGE[1], KINECT_SIGMA_COEF,
-        KINECT_FOCAL_NATIVE * KINECT_BASELINE, KINECT_SUBPIXEL, p, 0.25 * p, 0.3 * p, 0.05, 0.02, out,
+        KINECT_FOCAL_NATIVE * KINECT_BASELINE, KINECT_SUBPIXEL, p, 0.25 * p, 0.3 * p, 0.05, 0.02,
+        k.fx, k.fy, k.cx, k.cy, *KINECT_GRAZING, out,
     )  # fmt: skip
     return out
 
