@@ -345,6 +345,7 @@ class Segmenter:
         thr = self.background.threshold_m(z)
         candidate, evidence = self.background.candidates(z, thr)
         weak_floor = None
+        band = np.zeros(self.shape, bool)
         if self.floor is not None:
             band, height = self._floor_band(z)
             weak_floor = candidate & band & (height > cfg.foot_min_m)
@@ -366,7 +367,7 @@ class Segmenter:
             chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, weak_floor)
+            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, band, weak_floor)
         else:
             mask = np.zeros(self.shape, bool)
 
@@ -421,7 +422,7 @@ class Segmenter:
             near[box] |= np.abs(z[box] - self._person_z) < cfg.near_dz_m
         self.background.learn(z, frozen, near, thr)
 
-    def _clean(self, mask, z, valid, edge, candidate, weak_floor) -> np.ndarray:
+    def _clean(self, mask, z, valid, edge, candidate, floor, weak_floor) -> np.ndarray:
         """Give the pixels left out of the components a side.
 
         Mixed pixels (candidates only) join the mask where they continue it without a depth
@@ -441,7 +442,9 @@ class Segmenter:
         _kernels.grow_region(m, edge & candidate, z, *jump, cfg.edge_rounds)
         if weak_floor is not None and cfg.foot_reach_m > 0:
             _kernels.grow_region(m, weak_floor, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
-        decided = valid & ~(edge & ~m)
+        # the floor band is decided (floor) even where it is mixed: a floor seen at a grazing
+        # angle steps in depth from row to row
+        decided = valid & ~(edge & ~m & ~floor)
         other = (decided & ~m).astype(np.float32)
         for _ in range(cfg.fill_rounds):
             person = cv2.boxFilter(m.astype(np.float32), -1, (3, 3), normalize=False)
