@@ -43,6 +43,11 @@ def test_kinect_noise_on_a_flat_wall_matches_sigma(z):
     assert np.median(gaps) == pytest.approx(step, rel=0.1)
     holes = 1.0 - s.size / (8 * 240 * 320)
     assert 0.0 < holes < 0.02  # speckle holes exist but are rare on a flat wall
+    # Part of the noise is correlated between neighbouring pixels (the matching window).
+    a, b = d[:, :-1].astype(float), d[:, 1:].astype(float)
+    both = (a > 0) & (b > 0)
+    corr = np.corrcoef(a[both], b[both])[0, 1]
+    assert 0.15 < corr < 0.6
 
 
 def _box_before_wall(width, height, k, box_z=1.5, wall_z=3.0):

@@ -1,7 +1,8 @@
 """Depth sensor models: what a Kinect v1 or a SwissRanger makes of a perfect depth image.
 
 Kinect v1 (structured light)
-    Axial noise sigma(z) = 1.43e-3 z^2 m (Khoshelham & Elberink 2012); depth is computed from a
+    Axial noise sigma(z) = 1.43e-3 z^2 m (Khoshelham & Elberink 2012), half of its variance
+    correlated over neighbouring pixels (the matching window); depth is computed from a
     disparity measured in 1/8 pixel at the sensor's native focal length (580 px) over a 7.5 cm
     baseline, so the depth step grows as z^2 / (8 f b). The noise is added before quantisation
     with its variance reduced by the quantisation's own (step^2 / 12), so the total spread of a
@@ -136,7 +137,12 @@ def kinect_measure(
     depth_mm : ndarray (H, W) uint16, 0 = no measurement
     """
     h, w = z_true.shape
-    noise = rng.standard_normal((h, w), dtype=np.float32)
+    # Half the noise variance is spatially correlated over a few pixels, as block matching over a
+    # window correlates neighbouring disparities; the total stays unit variance per pixel.
+    scale = w / 640.0
+    patchy = cv2.GaussianBlur(rng.standard_normal((h, w), dtype=np.float32), (0, 0), max(0.5, 2.0 * scale))
+    patchy /= max(float(patchy.std()), 1e-6)
+    noise = np.sqrt(0.5, dtype=np.float32) * (rng.standard_normal((h, w), dtype=np.float32) + patchy)
     uniform = rng.random((h, w), dtype=np.float32)
     seeds = (rng.random((h, w), dtype=np.float32) < sensor.speckle_rate).astype(np.uint8)
     speckle = cv2.dilate(seeds, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))).astype(bool)
