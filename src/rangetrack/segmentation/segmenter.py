@@ -31,7 +31,6 @@ from .components import (
 )
 from .floor import Plane, fit_floor_plane
 
-_CROSS3 = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _SQUARE3 = np.ones((3, 3), np.uint8)
 
 
@@ -66,13 +65,14 @@ class SegmenterConfig:
     floor_sample_points: int = 4000
     """Points drawn from the frame for a floor fit."""
     jump_base_m: float = 0.06
-    """Neighbouring pixels whose depths differ by this (plus ``jump_per_m * z``) are not connected."""
+    """Neighbouring pixels whose depths differ by this (plus the two terms below) are not connected."""
     jump_per_m: float = 0.02
     """Growth of the discontinuity threshold with depth (grazing surfaces step more per pixel)."""
     jump_per_m2: float = 0.01
     """Growth with depth squared (noise and quantisation of the depth)."""
     edge_factor: float = 0.4
-    """Pixels whose 3x3 neighbourhood spans this many discontinuity thresholds are edge pixels."""
+    """Mixed pixels are this many discontinuity thresholds from both the nearest and the farthest
+    depth of their 3x3 window."""
     joint_radius_m: float = 0.06
     """A joint looks for components within this radius (metres at its depth) of its projection."""
     joint_max_dz_m: float = 0.3
@@ -82,7 +82,7 @@ class SegmenterConfig:
     keep_overlap: float = 0.5
     """Without a pose, pieces with this fraction of their pixels in the last mask join the person."""
     piece_dz_m: float = 0.5
-    """... and whose mean depth is at most this behind the main piece's (also for touching pieces)."""
+    """... and whose mean depth is at most this behind the person's (also for touching pieces)."""
     piece_front_m: float = 1.0
     """... and at most this in front of it."""
     grow_rounds: int = 3
@@ -90,21 +90,19 @@ class SegmenterConfig:
     grow_gap_m: float = 0.06
     """... or that are within this distance of it (dropouts along depth edges, the gap at a
     shoulder), measured in pixels at the person's depth."""
-    open_mask: bool = False
-    """Open the mask with a 3x3 cross before filling (drops one-pixel spurs, and thin limbs)."""
     edge_rounds: int = 2
-    """Rounds of giving edge pixels to the mask where they continue it without a depth jump."""
+    """Mixed pixels join the mask where they continue it without a depth jump, this many pixels deep."""
     fill_rounds: int = 1
-    """Rounds of giving unmeasured pixels to the mask by a vote of their 3x3 window."""
+    """Rounds of giving undecided (unmeasured or mixed) pixels to the mask by a vote of their 3x3 window."""
     fill_ratio: float = 1.0
-    """An unmeasured pixel joins when the mask's pixels around it exceed this times the others."""
+    """An undecided pixel joins when the mask's pixels around it exceed this times the others."""
     mover_fraction: float = 0.1
     """A component with this fraction of its pixels in front of a certain background has moved
     into view: such person-sized components are preferred to static ones."""
     static_fraction: float = 0.01
     """The tracked component counts as static below this fraction (then a mover replaces it)."""
     lost_overlap: float = 0.2
-    """Below this overlap of the best piece with the last mask, the person is searched afresh."""
+    """Below this overlap of the continuing pieces with the last mask, the person is searched afresh."""
     freeze_dilate_px: int = 3
     """The background never learns within this many pixels of the person."""
     near_margin_m: float = 0.3
@@ -436,8 +434,6 @@ class Segmenter:
         """
         cfg = self.config
         m = mask.copy()
-        if cfg.open_mask:
-            m = cv2.morphologyEx(m.view(np.uint8), cv2.MORPH_OPEN, _CROSS3).view(bool)
         jump = (cfg.jump_base_m, cfg.jump_per_m, cfg.jump_per_m2)
         _kernels.grow_region(m, edge & candidate, z, *jump, cfg.edge_rounds)
         if weak_floor is not None and cfg.foot_reach_m > 0:
