@@ -111,3 +111,15 @@ def test_joints_helper_projects_onto_person(pole_scene):
     uv = np.round(project(pole_scene.cam_from_world(person_joints_world(0.0, 3.5)), pole_scene.intrinsics)).astype(int)
     on_person = ids[uv[:, 1], uv[:, 0]] == PERSON
     assert on_person[[0, 1, 2, 9, 12]].all()
+
+
+def test_segment_sequence_takes_background_frames_or_a_sequence():
+    scene = Scene(boxes=[((-0.6, 0.0, 3.72), (0.6, 1.9, 4.0))])
+    rng = np.random.default_rng(9)
+    empty = np.stack([scene.render(rng=rng)[0] for _ in range(3)])
+    depth, ids = scene.render(person_ellipsoids(0.0, 3.5), rng=rng)
+    seq = ArraySequence(depth_mm=depth[None], intrinsics=scene.intrinsics)
+    from_array = segment_sequence(seq, background=empty)
+    from_seq = segment_sequence(seq, background=ArraySequence(depth_mm=empty, intrinsics=scene.intrinsics))
+    np.testing.assert_array_equal(from_array, from_seq)
+    assert iou(from_array[0], ids == PERSON) >= 0.85
