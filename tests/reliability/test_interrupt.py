@@ -1,0 +1,69 @@
+"""Ctrl-C (SIGINT) or a kill (SIGTERM) during ``rangetrack track``: a valid track of the frames
+done so far, with their number stated, or no file at all; never a corrupt or temporary file."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rangetrack.io import ArraySequence, load_track_npz, save_sequence_npz
+from rangetrack.synth import make_sequence
+
+FRAMES = 1500  # far more than can be tracked before the signal arrives
+DONE = re.compile(rb"\|\s*([1-9]\d*)/%d \[" % FRAMES)
+
+
+@pytest.fixture(scope="module")
+def long_sequence(tmp_path_factory):
+    base = make_sequence("wave", frames=30, seed=0, resolution=(80, 60))
+    rep = FRAMES // len(base)
+    seq = ArraySequence(np.tile(base.depth_mm, (rep, 1, 1)), base.intrinsics, mask=np.tile(base.mask, (rep, 1, 1)),
+                        name="long")
+    path = tmp_path_factory.mktemp("long") / "long.npz"
+    save_sequence_npz(seq, path, compress=False)
+    return path
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupted_track_is_complete_or_absent(long_sequence, tmp_path, sig):
+    out = tmp_path / "out" / "track.npz"
+    out.parent.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "rangetrack", "track", str(long_sequence), "-o", str(out)],
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)
+    err = b""
+    try:
+        # wait until the progress bar shows frames done, then interrupt
+        while not DONE.search(err):
+            chunk = proc.stderr.read1(256) if hasattr(proc.stderr, "read1") else proc.stderr.read(1)
+            assert chunk, f"rangetrack ended before any progress: {err.decode(errors='replace')}"
+            err += chunk
+        proc.send_signal(sig)
+        err += proc.stderr.read()
+        status = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    text = err.decode()
+    assert status == 130, text
+    assert "Traceback" not in text
+    notice = [line for line in re.split(r"[\r\n]", text) if line.startswith("rangetrack:")]
+    assert len(notice) == 1, text
+    files = os.listdir(out.parent)
+    m = re.fullmatch(r"rangetrack: interrupted after (\d+) frames; wrote (\d+) frames to (.+)", notice[0])
+    if m:
+        n = int(m.group(1))
+        assert int(m.group(2)) == n and m.group(3) == str(out)
+        assert files == ["track.npz"]  # no temporary file beside it
+        track = load_track_npz(out)
+        assert len(track) == n and 0 < n < FRAMES
+        assert np.isfinite(track.joints[~track.lost]).all()
+    else:
+        assert notice[0] == f"rangetrack: interrupted before the first frame; wrote nothing to {out}"
+        assert files == []
