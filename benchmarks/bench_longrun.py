@@ -5,8 +5,9 @@ Usage: ``python benchmarks/bench_longrun.py [--frames 30000] [--resolution 320x2
 
 Two passes over the same looped sequence, each keeping no per-frame output (a live tracker):
 
-1. speed and RSS, untraced: fps of every block of 1,000 frames (tracking time only), the
-   drift from the first to the last thousand (goal: under 5%), RSS growth (goal: under 10 MB);
+1. speed and RSS, untraced: fps of every block of 1,000 frames (tracking time only, by the
+   wall clock and per CPU second of the process, which other programs' load does not change),
+   the drift from the first to the last thousand (goal: under 5%), RSS growth (goal: under 10 MB);
 2. under tracemalloc: the memory held by Python allocations, numpy arrays included, from the
    end of the first block (compilation and caches warmed) to the end (goal: under 10 MB).
 
@@ -68,12 +69,16 @@ def main() -> None:
         "block_frames": speed.frames, "block_fps": speed.block_fps,
         "rss_mb": [b / MB for b in speed.rss_bytes], "block_accuracy": speed.block_accuracy,
         "fps_first": speed.block_fps[0], "fps_last": speed.block_fps[-1], "fps_drift": speed.fps_drift(),
+        "block_cpu_fps": speed.block_cpu_fps, "cpu_fps_drift": speed.fps_drift(key="block_cpu_fps"),
         "rss_growth_mb": speed.growth("rss_bytes") / MB, "lost": speed.lost, "nonfinite": speed.nonfinite,
     }
     print(f"fps first {args.every}: {out['fps_first']:.1f}, last {args.every}: {out['fps_last']:.1f}, "
           f"drift {100 * out['fps_drift']:+.2f}% (goal |drift| < 5%)")
     print(f"fps per block: min {min(speed.block_fps):.1f} max {max(speed.block_fps):.1f} "
           f"median {np.median(speed.block_fps):.1f}")
+    cpu = speed.block_cpu_fps
+    print(f"per CPU second (other programs' load excluded): first {cpu[0]:.1f}, last {cpu[-1]:.1f}, "
+          f"drift {100 * out['cpu_fps_drift']:+.2f}%; min {min(cpu):.1f} max {max(cpu):.1f}")
     print(f"RSS {speed.rss_bytes[0] / MB:.1f} MB after block 1 -> {speed.rss_bytes[-1] / MB:.1f} MB: "
           f"growth {out['rss_growth_mb']:+.2f} MB (goal < 10 MB)")
     print(f"accuracy first block {speed.block_accuracy[0]:.3f}, last {speed.block_accuracy[-1]:.3f}; "

@@ -11,7 +11,7 @@ import gc
 import os
 import tracemalloc
 from dataclasses import dataclass, field
-from time import perf_counter
+from time import perf_counter, process_time
 from typing import Iterator
 
 import numpy as np
@@ -65,7 +65,9 @@ class LongRun:
     traced_bytes : (B,) int, memory held by Python allocations (tracemalloc; numpy arrays
         included), or empty when not traced
     rss_bytes : (B,) int, resident set size
-    block_fps : (B,) float, frames per second over the block (tracking only)
+    block_fps : (B,) float, frames per second over the block (tracking only, wall clock)
+    block_cpu_fps : (B,) float, the same per second of this process's CPU time: what the
+        tracker costs, unaffected by other programs taking the CPU on a shared machine
     block_accuracy : (B,) float, fraction of joints within 0.10 m over the block
     lost : int, frames marked lost
     nonfinite : int, frames after the first found whose joints were not all finite
@@ -75,6 +77,7 @@ class LongRun:
     traced_bytes: list = field(default_factory=list)
     rss_bytes: list = field(default_factory=list)
     block_fps: list = field(default_factory=list)
+    block_cpu_fps: list = field(default_factory=list)
     block_accuracy: list = field(default_factory=list)
     lost: int = 0
     nonfinite: int = 0
@@ -84,10 +87,11 @@ class LongRun:
         values = getattr(self, key)
         return int(values[-1] - values[skip - 1]) if len(values) > skip else 0
 
-    def fps_drift(self, blocks: int = 1) -> float:
+    def fps_drift(self, blocks: int = 1, key: str = "block_fps") -> float:
         """Relative change of fps from the first ``blocks`` blocks to the last ones (-0.05 = 5% slower)."""
-        first = np.mean(self.block_fps[:blocks])
-        last = np.mean(self.block_fps[-blocks:])
+        values = getattr(self, key)
+        first = np.mean(values[:blocks])
+        last = np.mean(values[-blocks:])
         return float(last / first - 1.0)
 
 
@@ -119,16 +123,17 @@ def track_long(sequence: Sequence, config: TrackerConfig, every: int = 1000, tra
     if trace:
         tracemalloc.start()
     seen = False
-    busy = 0.0
+    busy = cpu = 0.0
     good = known = 0
     last = None
     try:
         for frame in tqdm(sequence, total=len(sequence), desc=f"long run {sequence.name}", unit="frame",
                           disable=not progress, leave=False):
-            t0 = perf_counter()
+            t0, c0 = perf_counter(), process_time()
             mask = frame.mask if seg is None else seg(frame.depth_mm, near_joints=last)
             pose = tracker.step(frame.depth_mm, mask)
             busy += perf_counter() - t0
+            cpu += process_time() - c0
             seen |= not pose.lost
             run.lost += int(pose.lost)
             if not pose.lost:
@@ -147,8 +152,9 @@ def track_long(sequence: Sequence, config: TrackerConfig, every: int = 1000, tra
                     run.traced_bytes.append(tracemalloc.get_traced_memory()[0])
                 run.rss_bytes.append(rss_bytes())
                 run.block_fps.append(every / busy)
+                run.block_cpu_fps.append(every / cpu)
                 run.block_accuracy.append(good / max(known, 1))
-                busy, good, known = 0.0, 0, 0
+                busy, cpu, good, known = 0.0, 0.0, 0, 0
     finally:
         if trace:
             tracemalloc.stop()
