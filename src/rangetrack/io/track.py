@@ -97,7 +97,7 @@ def load_track_npz(path: str | os.PathLike) -> Track:
             raise InputError(path, f"missing required key '{key}'")
     version = data["format_version"]
     if version.shape != () or version.dtype.kind not in "iu" or int(version) != FORMAT_VERSION:
-        raise InputError(path, f"format_version is {version!r}, expected {FORMAT_VERSION}")
+        raise InputError(path, f"format_version is {version.tolist()!r}, expected {FORMAT_VERSION}")
     joints = data["joints"]
     if joints.ndim != 3 or joints.shape[1:] != (N_JOINTS, 3):
         raise InputError(path, f"joints has {describe(joints)}, expected (T, {N_JOINTS}, 3)")
