@@ -129,3 +129,11 @@ def test_bad_arguments(case, tmp_path, good):
     save_sequence_npz(ArraySequence(bg.depth_mm[:, :30], bg.intrinsics), inp / "bg.npz")
     status, stdout, stderr = run_cli(argv(seq, out))
     assert_refused(status, stdout, stderr, pattern, out)
+
+
+def test_catalogue_in_the_docs_lists_every_case():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "bad_input.md").read_text(encoding="utf-8")
+    for name in [c.id for c in SEQUENCE_CASES] + [c[0] for c in TRACK_CASES]:
+        assert f"| `{name}` |" in text, f"{name} missing from docs/bad_input.md (python -m tests.reliability.catalogue)"
