@@ -96,6 +96,8 @@ class SegmenterConfig:
     """Rounds of giving undecided (unmeasured or mixed) pixels to the mask by a vote of their 3x3 window."""
     fill_ratio: float = 1.0
     """An undecided pixel joins when the mask's pixels around it exceed this times the others."""
+    fill_open_weight: float = 0.25
+    """... where each undecided pixel of the window counts as this much of an other one."""
     mover_fraction: float = 0.1
     """A component with this fraction of its pixels in front of a certain background has moved
     into view: such person-sized components are preferred to static ones."""
@@ -443,8 +445,12 @@ class Segmenter:
         decided = valid & ~(edge & ~m & ~floor)
         other = (decided & ~m).astype(np.float32)
         for _ in range(cfg.fill_rounds):
+            open_ = (~decided & ~m).astype(np.float32)
             person = cv2.boxFilter(m.astype(np.float32), -1, (3, 3), normalize=False)
             rest = cv2.boxFilter(other, -1, (3, 3), normalize=False)
+            # undecided neighbours count against too: against a background out of range
+            # (nothing measured) the mask must not swell into the void
+            rest += cfg.fill_open_weight * cv2.boxFilter(open_, -1, (3, 3), normalize=False)
             m = m | (~decided & (person > cfg.fill_ratio * rest))
         return m
 
