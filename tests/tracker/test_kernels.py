@@ -7,7 +7,7 @@ from rangetrack.body import default_body_model, reset_pose
 from rangetrack.body._kernels import capsule_capsule_distance
 from rangetrack.camera import Intrinsics
 from rangetrack.tracker import _kernels as K
-from rangetrack.tracker.preprocess import front_depth_lowres, nearest_inside, silhouette_lowres
+from rangetrack.tracker.preprocess import nearest_inside, silhouette_lowres
 
 from .render import render_pose
 
@@ -120,6 +120,13 @@ def test_collision_projection_separates_and_leaves_separate_alone():
     assert d > -1e-3
 
 
+def _samples():
+    n = len(BODY.samples_t)
+    idx, coef, cnt = np.zeros((n, 6), np.int64), np.zeros((n, 6)), np.zeros(n, np.int64)
+    K.sample_coefs(BODY.cap_idx, BODY.cap_w, BODY.samples_cap, BODY.samples_t, idx, coef, cnt)
+    return idx, coef, cnt
+
+
 def _frame(x):
     depth, mask = render_pose(x, KI, SHAPE)
     inside = mask.astype(np.uint8)
@@ -139,13 +146,13 @@ def test_silhouette_projection_brings_points_inside_and_leaves_inside_alone():
     depth, inside, labels, table = _frame(x)
     p = np.zeros(3)
     y = x.copy()
-    args = (BODY.samples_cap, BODY.samples_t, inside, labels, table, 1, KI.fx, KI.fy, KI.cx, KI.cy)
-    assert K.project_silhouette(y, cap_idx, cap_w, *args, 1.0, 0.0, ti, tc, p) == 0
+    args = (*_samples(), inside, labels, table, 1, KI.fx, KI.fy, KI.cx, KI.cy)
+    assert K.project_silhouette(y, *args, 1.0, 0.0, p) == 0
     assert np.array_equal(x, y)
     # shift the pose sideways by 0.3 m: centre-line points leave the silhouette
     y[:, 0] += 0.3
     for _ in range(30):
-        K.project_silhouette(y, cap_idx, cap_w, *args, 0.0, 0.0, ti, tc, p)
+        K.project_silhouette(y, *args, 0.0, 0.0, p)
     uv = _sample_points(y)
     u = np.floor(KI.fx * uv[:, 0] / uv[:, 2] + KI.cx + 0.5).astype(int)
     v = np.floor(KI.fy * uv[:, 1] / uv[:, 2] + KI.cy + 0.5).astype(int)
@@ -162,37 +169,34 @@ def test_zsurface_projection_pushes_behind_and_leaves_feasible_alone():
     cap_idx, cap_w, ti, tc = _arrays()
     x = _pose()
     depth, inside, labels, table = _frame(x)
-    front = front_depth_lowres(depth, inside, 1)
     p = np.zeros(3)
     y = x.copy()
-    args = (BODY.samples_cap, BODY.samples_t, front, 1, KI.fx, KI.fy, KI.cx, KI.cy)
-    assert K.project_zsurface(y, cap_idx, cap_w, BODY.cap_r, *args, 0.01, 0.0, 1.0, 0.0, ti, tc, p) == 0
+    args = (*_samples(), BODY.samples_cap, BODY.cap_r, inside, depth, 1, KI.fx, KI.fy, KI.cx, KI.cy)
+    assert K.project_zsurface(y, *args, 0.01, 0.0, 1.0, 0.0, p) == 0
     assert np.array_equal(x, y)
     y[:, 2] -= 0.2  # the whole body in front of what the camera saw
     for _ in range(10):
-        K.project_zsurface(y, cap_idx, cap_w, BODY.cap_r, *args, 0.01, 0.0, 1.0, 0.0, ti, tc, p)
+        K.project_zsurface(y, *args, 0.01, 0.0, 1.0, 0.0, p)
     pts = _sample_points(y)
     u = np.floor(KI.fx * pts[:, 0] / pts[:, 2] + KI.cx + 0.5).astype(int)
     v = np.floor(KI.fy * pts[:, 1] / pts[:, 2] + KI.cy + 0.5).astype(int)
     ok = (u >= 0) & (u < SHAPE[1]) & (v >= 0) & (v < SHAPE[0])
-    ok[ok] &= front[v[ok], u[ok]] > 0
+    front = np.array([K.front_depth(inside, depth, a, b, 1) if k else 0 for a, b, k in zip(u, v, ok)])
+    ok &= front > 0
     surface = pts[ok, 2] - BODY.cap_r[BODY.samples_cap[ok]]
-    assert ok.sum() > 20 and np.all(surface >= front[v[ok], u[ok]] * 1e-3 - 0.0101 - 1e-3)  # mm steps
+    assert ok.sum() > 20 and np.all(surface >= front[ok] * 1e-3 - 0.0101 - 1e-3)  # mm steps
 
 
 def test_front_depth_is_the_local_minimum_of_the_foreground():
     rng = np.random.default_rng(5)
-    depth = rng.integers(1000, 3000, size=(12, 16)).astype(np.uint16)
+    depth = rng.integers(0, 3000, size=(12, 16)).astype(np.uint16)
     inside = (rng.random((12, 16)) > 0.3).astype(np.uint8)
-    for ds in (1, 2, 3):
-        front = front_depth_lowres(depth, inside, ds)
-        assert front.shape == (-(-12 // ds), -(-16 // ds))
-        for vi in range(front.shape[0]):
-            for ui in range(front.shape[1]):
-                v, u = vi * ds + ds // 2, ui * ds + ds // 2
-                win = (slice(max(v - ds, 0), v + ds + 1), slice(max(u - ds, 0), u + ds + 1))
-                vals = depth[win][inside[win] > 0]
-                assert front[vi, ui] == (vals.min() if vals.size else 0)
+    for rad in (0, 1, 2):
+        for v in range(12):
+            for u in range(16):
+                win = (slice(max(v - rad, 0), v + rad + 1), slice(max(u - rad, 0), u + rad + 1))
+                vals = depth[win][(inside[win] > 0) & (depth[win] > 0)]
+                assert K.front_depth(inside, depth, u, v, rad) == (vals.min() if vals.size else 0)
 
 
 def test_silhouette_lowres_keeps_thin_parts_and_holes_next_to_the_person():

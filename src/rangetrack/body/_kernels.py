@@ -97,3 +97,29 @@ def capsule_capsule_distance(a, b, ra, c, d, rc):
     s, t = segment_segment_params(a, b, c, d)
     q = (a + s * (b - a)) - (c + t * (d - c))
     return np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) - ra - rc, s, t
+
+
+@numba.njit(cache=True)
+def body_axes(joints, lsh, rsh, lhip, rhip, neck, out):
+    """Rows of ``out`` (3, 3) := the body's (left, up, forward) unit axes from its trunk joints."""
+    for d in range(3):
+        out[0, d] = joints[lsh, d] - joints[rsh, d] + joints[lhip, d] - joints[rhip, d]
+        out[1, d] = joints[neck, d] - 0.5 * (joints[lhip, d] + joints[rhip, d])
+    n = np.sqrt(out[1, 0] ** 2 + out[1, 1] ** 2 + out[1, 2] ** 2)
+    if n < 1e-9:
+        out[1, 0], out[1, 1], out[1, 2] = 0.0, -1.0, 0.0
+    else:
+        for d in range(3):
+            out[1, d] /= n
+    dot = out[0, 0] * out[1, 0] + out[0, 1] * out[1, 1] + out[0, 2] * out[1, 2]
+    for d in range(3):
+        out[0, d] -= dot * out[1, d]
+    n = np.sqrt(out[0, 0] ** 2 + out[0, 1] ** 2 + out[0, 2] ** 2)
+    if n < 1e-9:
+        out[0, 0], out[0, 1], out[0, 2] = 1.0, 0.0, 0.0
+    else:
+        for d in range(3):
+            out[0, d] /= n
+    out[2, 0] = out[0, 1] * out[1, 2] - out[0, 2] * out[1, 1]
+    out[2, 1] = out[0, 2] * out[1, 0] - out[0, 0] * out[1, 2]
+    out[2, 2] = out[0, 0] * out[1, 1] - out[0, 1] * out[1, 0]

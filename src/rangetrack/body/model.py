@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ._kernels import capsule_capsule_distance
+from ._kernels import body_axes, capsule_capsule_distance
 from ..joints import JOINT_NAMES
 
 #: The model's joints: the 15 canonical ones, then the toe tips (the feet point forward, which no
@@ -146,6 +146,8 @@ class BodyModel:
         capsule index and parameter t along A->B.
     height : float
         Standing height (sole to top of head) of the reference at scale 1, metres.
+    link_lengths : dict (i, j) -> float
+        ``link_len`` keyed by joint pair (i < j).
     """
 
     ref_joints: np.ndarray
@@ -161,10 +163,15 @@ class BodyModel:
     samples_cap: np.ndarray
     samples_t: np.ndarray
     height: float
+    link_lengths: dict
 
     @property
     def n_joints(self) -> int:
         return int(self.ref_joints.shape[0])
+
+    def link_length(self, i: int, j: int) -> float:
+        """Reference length of the link between joints i and j (either order), metres."""
+        return self.link_lengths[(min(i, j), max(i, j))]
 
     def endpoints(self, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Capsule end points of a pose: ``A, B`` each (C, 3), camera frame, metres."""
@@ -358,6 +365,7 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
         samples_cap=np.array(s_cap, np.int64),
         samples_t=np.array(s_t, np.float64),
         height=float(top - sole),
+        link_lengths={(int(min(a, b)), int(max(a, b))): float(l) for (a, b), l in zip(links, link_len)},
     )
 
 
@@ -366,17 +374,12 @@ def body_frame(joints: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    joints : ndarray (15, 3), camera frame, metres
+    joints : ndarray (15, 3) or (J, 3), camera frame, metres
     """
-    left = joints[JI["left_shoulder"]] - joints[JI["right_shoulder"]]
-    left = left + joints[JI["left_hip"]] - joints[JI["right_hip"]]
-    up = joints[JI["neck"]] - 0.5 * (joints[JI["left_hip"]] + joints[JI["right_hip"]])
-    up = up / max(np.linalg.norm(up), 1e-9)
-    left = left - up * np.dot(left, up)
-    n = np.linalg.norm(left)
-    left = np.array([1.0, 0.0, 0.0]) if n < 1e-9 else left / n
-    fwd = np.cross(left, up)
-    return np.stack([left, up, fwd])
+    out = np.empty((3, 3))
+    body_axes(np.ascontiguousarray(joints, dtype=np.float64), JI["left_shoulder"], JI["right_shoulder"],
+              JI["left_hip"], JI["right_hip"], JI["neck"], out)
+    return out
 
 
 #: The arm configurations of the jump library, as (elbow, hand) directions in body axes
@@ -404,17 +407,21 @@ def arm_proposal(joints: np.ndarray, model: BodyModel, scale: float, side: str, 
     """
     out = joints.copy()
     axes = body_frame(joints)
-    mirror = np.array([1.0 if side == "left" else -1.0, 1.0, 1.0])
-    d_el, d_ha = (np.asarray(d) * mirror for d in ARM_CONFIGURATIONS[config])
+    d_el, d_ha = _ARM_DIRECTIONS[side][config]
     d_el = d_el @ axes
     d_ha = d_ha @ axes
-    d_el /= np.linalg.norm(d_el)
-    d_ha /= np.linalg.norm(d_ha)
-    ls = {tuple(sorted(p)): l for p, l in zip(map(tuple, model.links), model.link_len)}
     sh, el, ha = JI[f"{side}_shoulder"], JI[f"{side}_elbow"], JI[f"{side}_hand"]
-    out[el] = out[sh] + scale * ls[tuple(sorted((sh, el)))] * d_el
-    out[ha] = out[el] + scale * ls[tuple(sorted((el, ha)))] * d_ha
+    out[el] = out[sh] + scale * model.link_length(sh, el) * d_el
+    out[ha] = out[el] + scale * model.link_length(el, ha) * d_ha
     return out
+
+
+def _unit_directions(side: str):
+    mirror = np.array([1.0 if side == "left" else -1.0, 1.0, 1.0])
+    return [tuple(np.asarray(d) * mirror / np.linalg.norm(d) for d in cfg) for cfg in ARM_CONFIGURATIONS]
+
+
+_ARM_DIRECTIONS = {side: _unit_directions(side) for side in ("left", "right")}
 
 
 #: Orientations of the reset pose: upright; upside down by a half turn about the camera's x axis

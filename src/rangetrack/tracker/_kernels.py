@@ -87,6 +87,17 @@ def correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf):
     """
     energy = 0.0
     nc = a.shape[0]
+    # per capsule: axis d = b - a and 1 / |d|^2 (0 for a sphere)
+    axis = np.empty((nc, 4))
+    for c in range(nc):
+        d0 = b[c, 0] - a[c, 0]
+        d1 = b[c, 1] - a[c, 1]
+        d2 = b[c, 2] - a[c, 2]
+        dd = d0 * d0 + d1 * d1 + d2 * d2
+        axis[c, 0] = d0
+        axis[c, 1] = d1
+        axis[c, 2] = d2
+        axis[c, 3] = 1.0 / dd if dd > 1e-18 else 0.0
     for i in range(pts.shape[0]):
         p0 = pts[i, 0]
         p1 = pts[i, 1]
@@ -95,16 +106,22 @@ def correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf):
         best_c = -1
         best_t = 0.0
         for c in range(nc):
-            # cheap rejection: distance to end A minus half the capsule's extent
-            t = segment_param(p0, p1, p2, a[c, 0], a[c, 1], a[c, 2], b[c, 0], b[c, 1], b[c, 2])
-            q0 = a[c, 0] + t * (b[c, 0] - a[c, 0]) - p0
-            q1 = a[c, 1] + t * (b[c, 1] - a[c, 1]) - p1
-            q2 = a[c, 2] + t * (b[c, 2] - a[c, 2]) - p2
-            sdf = np.sqrt(q0 * q0 + q1 * q1 + q2 * q2) - radii[c]
-            if sdf < best:
-                best = sdf
-                best_c = c
-                best_t = t
+            r0 = p0 - a[c, 0]
+            r1 = p1 - a[c, 1]
+            r2 = p2 - a[c, 2]
+            t = (r0 * axis[c, 0] + r1 * axis[c, 1] + r2 * axis[c, 2]) * axis[c, 3]
+            t = min(max(t, 0.0), 1.0)
+            q0 = r0 - t * axis[c, 0]
+            q1 = r1 - t * axis[c, 1]
+            q2 = r2 - t * axis[c, 2]
+            dsq = q0 * q0 + q1 * q1 + q2 * q2
+            # sqrt(dsq) - r < best only if dsq < (best + r)^2: skip the square root otherwise
+            lim = best + radii[c]
+            if lim <= 0.0 or dsq >= lim * lim:
+                continue
+            best = np.sqrt(dsq) - radii[c]
+            best_c = c
+            best_t = t
         tau_i = tau + tau2 * p2 * p2
         if abs(best) < tau_i:
             corr_cap[i] = best_c
@@ -253,33 +270,52 @@ def project_collisions(x, cap_idx, cap_w, radii, pairs, alpha, tmp_idx, tmp_coef
 
 
 @numba.njit(cache=True)
-def project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
-                       tol_ds, alpha, tmp_idx, tmp_coef, p):
+def sample_coefs(cap_idx, cap_w, samp_cap, samp_t, out_idx, out_coef, out_n):
+    """Joint indices and coefficients (S, 6) of the constraint sample points (computed once)."""
+    for s in range(samp_cap.shape[0]):
+        out_n[s] = point_coefs(samp_cap[s], samp_t[s], cap_idx, cap_w, out_idx[s], out_coef[s])
+
+
+@numba.njit(cache=True)
+def _sample_point(x, sidx, scoef, n, p):
+    p[0] = 0.0
+    p[1] = 0.0
+    p[2] = 0.0
+    for m in range(n):
+        j = sidx[m]
+        c = scoef[m]
+        p[0] += c * x[j, 0]
+        p[1] += c * x[j, 1]
+        p[2] += c * x[j, 2]
+
+
+@numba.njit(cache=True)
+def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
+                       tol_ds, alpha, p):
     """Centre-line points projecting outside the silhouette move to the nearest inside pixel.
 
-    ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution; the (row, column) of the
-    nearest inside pixel there is ``table_ds[labels_ds[v, u]]``.  The point keeps its depth.
-    Points within ``tol_ds`` low-resolution pixels of the silhouette are left alone (masks are
-    uncertain by a pixel or two at their boundary).
-    Returns the number of points moved.
+    The sample points are ``sum_k samp_coef[s, k] x[samp_idx[s, k]]`` (k < samp_n[s], see
+    :func:`sample_coefs`).  ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution; the
+    (row, column) of the nearest inside pixel there is ``table_ds[labels_ds[v, u]]``.  The point
+    keeps its depth.  Points within ``tol_ds`` low-resolution pixels of the silhouette are left
+    alone (masks are uncertain by a pixel or two at their boundary).  Returns points moved.
     """
     h = inside_ds.shape[0]
     w = inside_ds.shape[1]
     moved = 0
-    for s in range(samp_cap.shape[0]):
-        n = _point(x, samp_cap[s], samp_t[s], cap_idx, cap_w, tmp_idx, tmp_coef, p)
+    for s in range(samp_n.shape[0]):
+        n = samp_n[s]
+        _sample_point(x, samp_idx[s], samp_coef[s], n, p)
         z = p[2]
         if z < 0.05:
             continue
-        u = fx * p[0] / z + cx
-        v = fy * p[1] / z + cy
-        ui = int(np.floor((u + 0.5) / ds))
-        vi = int(np.floor((v + 0.5) / ds))
+        ui = int(np.floor((fx * p[0] / z + cx + 0.5) / ds))
+        vi = int(np.floor((fy * p[1] / z + cy + 0.5) / ds))
         inside_img = 0 <= ui < w and 0 <= vi < h
-        ui = min(max(ui, 0), w - 1)
-        vi = min(max(vi, 0), h - 1)
         if inside_img and inside_ds[vi, ui]:
             continue
+        ui = min(max(ui, 0), w - 1)
+        vi = min(max(vi, 0), h - 1)
         lab = labels_ds[vi, ui]
         nv = table_ds[lab, 0]
         nu = table_ds[lab, 1]
@@ -287,47 +323,61 @@ def project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds
             continue
         if inside_img and (nv - vi) ** 2 + (nu - ui) ** 2 <= tol_ds * tol_ds:
             continue
-        # target: the centre of the nearest inside (low-resolution) pixel, at the point's depth;
-        # when the point's own low-resolution cell is the target, step to its centre only.
-        tu = (nu + 0.5) * ds - 0.5
-        tv = (nv + 0.5) * ds - 0.5
-        tx = (tu - cx) * z / fx
-        ty = (tv - cy) * z / fy
+        # target: the centre of the nearest inside (low-resolution) pixel, at the point's depth
+        tx = (((nu + 0.5) * ds - 0.5) - cx) * z / fx
+        ty = (((nv + 0.5) * ds - 0.5) - cy) * z / fy
         f = 1.0 - alpha
-        distribute(x, f * (tx - p[0]), f * (ty - p[1]), 0.0, tmp_idx, tmp_coef, n)
+        distribute(x, f * (tx - p[0]), f * (ty - p[1]), 0.0, samp_idx[s], samp_coef[s], n)
         moved += 1
     return moved
 
 
 @numba.njit(cache=True)
-def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, front_ds, ds, fx, fy, cx, cy,
-                     tol0, tol2, max_push, alpha, tmp_idx, tmp_coef, p):
+def front_depth(inside, depth_mm, u, v, rad):
+    """Nearest foreground depth (mm) in the (2 rad + 1)-pixel square around pixel (u, v); 0 if
+    the square holds no foreground."""
+    h = inside.shape[0]
+    w = inside.shape[1]
+    best = 0
+    for vv in range(max(v - rad, 0), min(v + rad + 1, h)):
+        for uu in range(max(u - rad, 0), min(u + rad + 1, w)):
+            if inside[vv, uu]:
+                d = depth_mm[vv, uu]
+                if d > 0 and (best == 0 or d < best):
+                    best = d
+    return best
+
+
+@numba.njit(cache=True)
+def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, rad, fx, fy, cx, cy,
+                     tol0, tol2, max_push, alpha, p):
     """Centre-line points inside the silhouette whose capsule surface lies in front of the
     observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are
     pushed back along their camera ray until the surface is at the observed depth (the axis one
-    radius behind it).
+    radius behind it).  Sample points as in :func:`project_silhouette`; ``samp_cap`` (S,) their
+    capsules, ``radii`` (C,) the capsules' radii.
 
-    ``front_ds`` (h, w) uint16 is the nearest foreground depth (mm) around each cell of the
-    image at 1/ds resolution, 0 where there is no foreground (see
-    :func:`rangetrack.tracker.preprocess.front_depth_lowres`): a single noisy or mixed pixel
-    never pushes.  A depth more than ``max_push`` metres behind the model's surface is not
-    trusted to be the person (a mask spilling onto the background) and is skipped.
-    Returns the number of points moved.
+    The observed depth is the nearest foreground depth within ``rad`` pixels of the point's
+    pixel (:func:`front_depth`; ``inside`` (H, W) uint8 foreground with depth, ``depth_mm``
+    (H, W) uint16), so that one noisy or mixed (flying) pixel never counts as free space.  A
+    depth more than ``max_push`` metres behind the model's surface is not trusted to be the
+    person (a mask spilling onto the background) and is skipped.  Returns points moved.
     """
-    h = front_ds.shape[0]
-    w = front_ds.shape[1]
+    h = inside.shape[0]
+    w = inside.shape[1]
     moved = 0
-    for s in range(samp_cap.shape[0]):
+    for s in range(samp_n.shape[0]):
         c = samp_cap[s]
-        n = _point(x, c, samp_t[s], cap_idx, cap_w, tmp_idx, tmp_coef, p)
+        n = samp_n[s]
+        _sample_point(x, samp_idx[s], samp_coef[s], n, p)
         z = p[2]
         if z < 0.05:
             continue
-        ui = int(np.floor((fx * p[0] / z + cx + 0.5) / ds))
-        vi = int(np.floor((fy * p[1] / z + cy + 0.5) / ds))
+        ui = int(np.floor(fx * p[0] / z + cx + 0.5))
+        vi = int(np.floor(fy * p[1] / z + cy + 0.5))
         if ui < 0 or ui >= w or vi < 0 or vi >= h:
             continue
-        dobs = front_ds[vi, ui] * 0.001
+        dobs = front_depth(inside, depth_mm, ui, vi, rad) * 0.001
         if dobs <= 0.0:
             continue
         r = radii[c]
@@ -335,7 +385,7 @@ def project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, front_ds, ds, f
         if z - r >= dobs - tol or dobs - (z - r) > max_push:
             continue
         f = (1.0 - alpha) * ((dobs + r - tol) / z - 1.0)
-        distribute(x, f * p[0], f * p[1], f * p[2], tmp_idx, tmp_coef, n)
+        distribute(x, f * p[0], f * p[1], f * p[2], samp_idx[s], samp_coef[s], n)
         moved += 1
     return moved
 
@@ -351,7 +401,8 @@ def prior_energy(x, x_prior):
 
 @numba.njit(cache=True)
 def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_target, link_eps,
-             pairs, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, front_ds, fx, fy, cx, cy,
+             pairs, samp_idx, samp_coef, samp_n, samp_cap, inside_ds, labels_ds, table_ds, ds, inside, depth_mm, z_rad,
+             fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
              do_links, do_collision, do_silhouette, do_zsurface, work):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
@@ -376,11 +427,20 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
         if do_collision:
             project_collisions(x, cap_idx, cap_w, coll_radii, pairs, alpha, tmp_idx, tmp_coef, a, b)
         if do_silhouette:
-            project_silhouette(x, cap_idx, cap_w, samp_cap, samp_t, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
-                               sil_tol, alpha, tmp_idx, tmp_coef, p0)
+            project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
+                               sil_tol, alpha, p0)
         if do_zsurface:
-            project_zsurface(x, cap_idx, cap_w, radii, samp_cap, samp_t, front_ds, ds, fx, fy, cx, cy,
-                             z_tol, z_tol2, z_max, alpha, tmp_idx, tmp_coef, p0)
+            project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, z_rad, fx, fy, cx, cy,
+                             z_tol, z_tol2, z_max, alpha, p0)
+    endpoints(x, cap_idx, cap_w, a, b)
+    e = correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
+    return w_data * e + w_prior * prior_energy(x, x_prior)
+
+
+@numba.njit(cache=True)
+def energy(x, x_prior, pts, cap_idx, cap_w, radii, tau, tau2, w_data, w_prior, work):
+    """E = -G (without log P(m)) of pose ``x`` on the points ``pts`` (closest correspondences)."""
+    a, b, corr_cap, corr_t, corr_sdf = work[0], work[1], work[2], work[3], work[4]
     endpoints(x, cap_idx, cap_w, a, b)
     e = correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
     return w_data * e + w_prior * prior_energy(x, x_prior)
@@ -406,3 +466,72 @@ def make_work(n_joints: int, n_caps: int, n_points: int):
         np.zeros(3),
     )
 
+
+
+@numba.njit(cache=True)
+def foreground(mask, depth_mm, inside):
+    """``inside`` (H, W) uint8 := mask and depth > 0; returns (count, first row, last row)."""
+    h, w = mask.shape
+    n = 0
+    r0 = -1
+    r1 = -1
+    for v in range(h):
+        row = 0
+        for u in range(w):
+            val = 1 if (mask[v, u] and depth_mm[v, u] > 0) else 0
+            inside[v, u] = val
+            row += val
+        if row:
+            n += row
+            if r0 < 0:
+                r0 = v
+            r1 = v
+    return n, r0, r1
+
+
+@numba.njit(cache=True)
+def sample_grid(inside, depth_mm, step, offset, max_points, fx, fy, cx, cy, out):
+    """Back-project the foreground pixels of the grid (offset + k step) into ``out`` (N, 3).
+
+    When the grid holds more than ``max_points`` of them, evenly spaced ones (in row-major
+    order) are kept.  Returns the number of points written.
+    """
+    h, w = inside.shape
+    m = 0
+    for v in range(offset, h, step):
+        for u in range(offset, w, step):
+            if inside[v, u]:
+                m += 1
+    keep = min(m, max_points)
+    if keep == 0:
+        return 0
+    k = 0
+    j = 0
+    target = 0
+    for v in range(offset, h, step):
+        for u in range(offset, w, step):
+            if inside[v, u]:
+                if j == target and k < keep:
+                    z = depth_mm[v, u] * 0.001
+                    out[k, 0] = (u - cx) * z / fx
+                    out[k, 1] = (v - cy) * z / fy
+                    out[k, 2] = z
+                    k += 1
+                    target = (k * m) // keep
+                j += 1
+    return k
+
+
+@numba.njit(cache=True)
+def label_table(inside, table):
+    """(row, column) of the set pixels of ``inside`` in row-major order into ``table[1:]`` (the
+    order in which OpenCV's DIST_LABEL_PIXEL numbers them); returns their count."""
+    h, w = inside.shape
+    n = 0
+    for v in range(h):
+        for u in range(w):
+            if inside[v, u]:
+                n += 1
+                table[n, 0] = v
+                table[n, 1] = u
+    return n

@@ -51,12 +51,18 @@ class TrackerConfig:
     jump_probability: float = 0.02
     """P(m > 0), spread uniformly over the library; P(0) = 1 - jump_probability."""
 
+    reset_orientations: int = 1
+    """How many orientations the reset proposal cycles through: 1 = upright only; 2 adds upside
+    down with the back to the camera (a handstand); 3 adds upside down facing it (a cartwheel)."""
+
     # --- optimisation, section 4.1 ---
     iterations: int = 10
     """Iterations of the 3-step loop per frame for m = 0."""
     proposal_iterations: int = 5
     """Iterations for the scheduled jump proposal (started from the m = 0 result with the jump
     applied)."""
+    proposal_point_stride: int = 2
+    """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40
     """Iterations when (re-)acquiring the person from the reset pose."""
     step_size: float = 0.7
@@ -79,6 +85,9 @@ class TrackerConfig:
     zsurface_tolerance_z2: float = 0.003
     """Depth-dependent part of the Z-surface tolerance (1/metre): range sensors' noise grows with
     the square of the distance."""
+    zsurface_window: int = 2
+    """The observed depth of a model point is the nearest foreground depth within this many
+    pixels of its pixel (a single noisy or mixed pixel is no evidence of free space)."""
     zsurface_max_push: float = 0.3
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres)."""

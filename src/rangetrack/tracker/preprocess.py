@@ -8,6 +8,7 @@ import cv2
 import numpy as np
 
 from ..camera import Intrinsics
+from ._kernels import foreground, label_table, sample_grid
 
 
 class FrameData(NamedTuple):
@@ -25,11 +26,11 @@ class FrameData(NamedTuple):
     labels_ds, table_ds : ndarray (h, w) int32, ndarray (n + 1, 2) int32
         The nearest inside pixel of ``inside_ds`` for every pixel: its (row, column) is
         ``table_ds[labels_ds[v, u]]`` (see :func:`nearest_inside`).
-    front_ds : ndarray (h, w) uint16
-        Nearest foreground depth (mm) around each low-resolution cell, 0 = no foreground
-        (see :func:`front_depth_lowres`).
+    inside : ndarray (H, W) uint8
+        Foreground with depth, full resolution.
+    depth_mm : ndarray (H, W) uint16
     ds : int
-        Downsampling factor of the distance transform and of ``front_ds``.
+        Downsampling factor of the distance transform.
     rows : (int, int)
         First and last image row holding foreground (for the scale of the silhouette).
     """
@@ -39,48 +40,36 @@ class FrameData(NamedTuple):
     inside_ds: np.ndarray
     labels_ds: np.ndarray
     table_ds: np.ndarray
-    front_ds: np.ndarray
+    inside: np.ndarray
+    depth_mm: np.ndarray
     ds: int
     rows: tuple
 
 
-def foreground_points(depth_mm: np.ndarray, fg: np.ndarray, intrinsics: Intrinsics, max_points: int):
+def foreground_points(depth_mm: np.ndarray, inside: np.ndarray, n_fg: int, intrinsics: Intrinsics,
+                      max_points: int) -> np.ndarray:
     """Back-project a deterministic grid subsample of the foreground.
 
     Parameters
     ----------
     depth_mm : ndarray (H, W) uint16
-    fg : ndarray (H, W) bool, foreground with valid depth
+    inside : ndarray (H, W) uint8, foreground with valid depth
+    n_fg : int, foreground pixels (to choose the grid step)
     max_points : int, upper bound on the points returned
 
     Returns
     -------
     points : ndarray (N, 3) float64, camera frame, metres, N <= max_points
-    n_fg : int, foreground pixels
     """
-    n_fg = int(np.count_nonzero(fg))
+    out = np.empty((max_points, 3))
     if n_fg == 0:
-        return np.zeros((0, 3)), 0
+        return out[:0]
     step = max(1, int(np.ceil(np.sqrt(n_fg / max_points))))
-    # offset the grid by half a step so that thin parts are not always missed at the same phase
-    o = step // 2
-    vs, us = np.nonzero(fg[o::step, o::step])
-    if vs.size > max_points:
-        keep = np.linspace(0, vs.size - 1, max_points).astype(np.int64)
-        vs, us = vs[keep], us[keep]
-    if vs.size == 0:
-        vs, us = np.nonzero(fg)
-        keep = np.linspace(0, vs.size - 1, min(vs.size, max_points)).astype(np.int64)
-        vs, us = vs[keep], us[keep]
-    else:
-        vs = vs * step + o
-        us = us * step + o
-    z = depth_mm[vs, us].astype(np.float64) * 0.001
-    pts = np.empty((vs.size, 3))
-    pts[:, 0] = (us - intrinsics.cx) * z / intrinsics.fx
-    pts[:, 1] = (vs - intrinsics.cy) * z / intrinsics.fy
-    pts[:, 2] = z
-    return pts, n_fg
+    # the grid is offset by half a step so that it is centred on its cells
+    n = sample_grid(inside, depth_mm, step, step // 2, max_points, *intrinsics, out)
+    if n == 0:
+        n = sample_grid(inside, depth_mm, 1, 0, max_points, *intrinsics, out)
+    return out[:n]
 
 
 def nearest_inside(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -97,12 +86,11 @@ def nearest_inside(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         (the label of every pixel when the silhouette is empty).
     """
     h, w = inside.shape
-    rr, cc = np.nonzero(inside)
-    table = np.empty((rr.size + 1, 2), np.int32)
+    table = np.empty((h * w + 1, 2), np.int32)
     table[0] = -1
-    table[1:, 0] = rr
-    table[1:, 1] = cc
-    if rr.size == 0:
+    n = label_table(inside, table)
+    table = table[: n + 1]
+    if n == 0:
         return np.zeros((h, w), np.int32), table
     # OpenCV labels every zero pixel of the source (here: the silhouette) with its own label, in
     # row-major order from 1, and every other pixel with the label of its nearest zero pixel.
@@ -143,41 +131,13 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.n
     return fg8 | (near & holes.view(np.uint8))
 
 
-def front_depth_lowres(depth_mm: np.ndarray, inside: np.ndarray, ds: int) -> np.ndarray:
-    """Nearest foreground depth around each cell of the image at 1/ds resolution.
-
-    The minimum over a (2 ds + 1)-pixel square centred on the cell: the front-most surface the
-    camera saw there, so that one noisy or mixed (flying) pixel never counts as free space.
-
-    Parameters
-    ----------
-    depth_mm : ndarray (H, W) uint16; inside : ndarray (H, W) uint8, foreground with depth
-    ds : int
-
-    Returns
-    -------
-    ndarray (ceil(H / ds), ceil(W / ds)) uint16, millimetres, 0 where there is no foreground
-    """
-    h, w = inside.shape
-    hh, ww = -(-h // ds), -(-w // ds)
-    far = np.where(inside > 0, depth_mm, np.uint16(65535)).astype(np.uint16)
-    if (hh * ds, ww * ds) != (h, w):
-        far = cv2.copyMakeBorder(far, 0, hh * ds - h, 0, ww * ds - w, cv2.BORDER_CONSTANT, value=65535)
-    k = 2 * ds + 1
-    near = cv2.erode(far, np.ones((k, k), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=65535)
-    o = ds // 2
-    out = np.ascontiguousarray(near[o::ds, o::ds])
-    out[out == 65535] = 0
-    return out
-
-
 def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, max_points: int,
-               silhouette_max_width: int, need_silhouette: bool, need_front: bool = True) -> FrameData:
+               silhouette_max_width: int, need_silhouette: bool) -> FrameData:
     """Build the :class:`FrameData` of one frame (see the class for the fields)."""
-    fg = mask & (depth_mm > 0)
-    points, n_fg = foreground_points(depth_mm, fg, intrinsics, max_points)
-    inside = fg.view(np.uint8)
-    h, w = fg.shape
+    h, w = mask.shape
+    inside = np.empty((h, w), np.uint8)
+    n_fg, r0, r1 = foreground(mask, depth_mm, inside)
+    points = foreground_points(depth_mm, inside, n_fg, intrinsics, max_points)
     ds = max(1, int(np.ceil(w / silhouette_max_width)))
     if need_silhouette and n_fg:
         inside_ds = silhouette_lowres(inside, depth_mm, ds)
@@ -185,10 +145,5 @@ def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, m
     else:
         inside_ds = np.zeros((1, 1), np.uint8)
         labels, table = np.zeros((1, 1), np.int32), np.full((1, 2), -1, np.int32)
-    front = front_depth_lowres(depth_mm, inside, ds) if need_front and n_fg else np.zeros((1, 1), np.uint16)
-    if n_fg:
-        rows_any = np.flatnonzero(fg.any(axis=1))
-        rows = (int(rows_any[0]), int(rows_any[-1]))
-    else:
-        rows = (0, 0)
-    return FrameData(points, n_fg, inside_ds, labels, table, front, ds, rows)
+    rows = (int(r0), int(r1)) if n_fg else (0, 0)
+    return FrameData(points, n_fg, inside_ds, labels, table, inside, depth_mm, ds, rows)

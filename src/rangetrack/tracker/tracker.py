@@ -27,6 +27,11 @@ N_PROPOSALS = 7
 #: Proposal number of a body-part detection update.
 DETECTION_PROPOSAL = 8
 
+#: The joints an arm proposal moves, and its shoulder, by proposal number.
+_ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
+               for m, side in zip(range(1, 7), ["left"] * 3 + ["right"] * 3)}
+_SHOULDER = {m: JOINT_INDEX[f"{side}_shoulder"] for m, side in zip(range(1, 7), ["left"] * 3 + ["right"] * 3)}
+
 STAGES = ("preprocess", "correspondence", "gradient", "links", "collision", "silhouette", "zsurface", "proposals")
 
 #: Children of each joint along the kinematic chains (a detection moves a joint and these).
@@ -124,7 +129,15 @@ class Tracker:
         self._link_eps = np.ascontiguousarray(b.link_tol * config.link_tolerance)
         self._pairs = np.ascontiguousarray(b.collision_pairs)
         self._samp_cap = np.ascontiguousarray(b.samples_cap)
-        self._samp_t = np.ascontiguousarray(b.samples_t)
+        n_samp = len(b.samples_t)
+        self._sidx = np.zeros((n_samp, 6), np.int64)
+        self._scoef = np.zeros((n_samp, 6))
+        self._sn = np.zeros(n_samp, np.int64)
+        K.sample_coefs(self._cap_idx, self._cap_w, self._samp_cap, np.ascontiguousarray(b.samples_t),
+                       self._sidx, self._scoef, self._sn)
+        self._reset_templates: dict = {}
+        sel = b.scale_links
+        self._scale_links = (b.links[sel, 0], b.links[sel, 1], b.link_len[sel])
         self._work = K.make_work(b.n_joints, len(b.cap_r), max(1, config.max_points))
         self._w_data = 1.0 / (2.0 * config.sigma_data ** 2)
         self._w_prior = 1.0 / config.sigma_motion ** 2
@@ -147,9 +160,12 @@ class Tracker:
 
     # ------------------------------------------------------------------ optimisation
     def _optimize(self, x0: np.ndarray, x_prior: np.ndarray, fd: FrameData, scale: float, n_iter: int,
-                  timings: dict | None) -> tuple[np.ndarray, float]:
-        """Run the 3-step loop from ``x0``; return the pose and its energy (-G without log P(m))."""
+                  timings: dict | None, points: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Run the 3-step loop from ``x0`` on ``points`` (default all of the frame's); return
+        the pose and its energy (-G without log P(m)) on those points."""
         c = self.config
+        pts = fd.points if points is None else points
+        z_rad = max(1, int(round(c.zsurface_window * fd.inside.shape[1] / 320.0)))
         k = self.intrinsics
         radii = self.body.cap_r * scale
         coll = radii * c.collision_radius_factor
@@ -158,23 +174,22 @@ class Tracker:
         xp = np.ascontiguousarray(x_prior, dtype=np.float64)
         if timings is None:
             e = K.optimize(
-                x, xp, fd.points, self._cap_idx, self._cap_w, radii, coll, self._links, target,
-                self._link_eps, self._pairs, self._samp_cap, self._samp_t, fd.inside_ds, fd.labels_ds, fd.table_ds,
-                fd.ds, fd.front_ds, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
+                x, xp, pts, self._cap_idx, self._cap_w, radii, coll, self._links, target,
+                self._link_eps, self._pairs, self._sidx, self._scoef, self._sn, self._samp_cap, fd.inside_ds, fd.labels_ds, fd.table_ds,
+                fd.ds, fd.inside, fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
                 c.relaxation, c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, c.zsurface_tolerance,
                 c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self._work,
             )
             return x, float(e)
-        return x, self._optimize_timed(x, xp, fd, radii, coll, target, n_iter, timings)
+        return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings)
 
-    def _optimize_timed(self, x, xp, fd, radii, coll, target, n_iter, timings) -> float:
+    def _optimize_timed(self, x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings) -> float:
         """The same loop as :func:`_kernels.optimize`, stage by stage, timing each stage."""
         c = self.config
         k = self.intrinsics
         a, b, cc, ct, cs, grad, hdiag, x_prev, vel, ti, tc, p0, p1, p2, p3 = self._work
         x_prev[:] = x
-        pts = fd.points
 
         def tick(name, t0):
             t1 = perf_counter()
@@ -196,15 +211,13 @@ class Tracker:
                 K.project_collisions(x, self._cap_idx, self._cap_w, coll, self._pairs, c.relaxation, ti, tc, a, b)
                 t = tick("collision", t)
             if c.silhouette:
-                K.project_silhouette(x, self._cap_idx, self._cap_w, self._samp_cap, self._samp_t, fd.inside_ds,
-                                     fd.labels_ds, fd.table_ds, fd.ds, k.fx, k.fy, k.cx, k.cy,
-                                     c.silhouette_tolerance / fd.ds, c.relaxation, ti, tc, p0)
+                K.project_silhouette(x, self._sidx, self._scoef, self._sn, fd.inside_ds, fd.labels_ds, fd.table_ds,
+                                     fd.ds, k.fx, k.fy, k.cx, k.cy, c.silhouette_tolerance / fd.ds, c.relaxation, p0)
                 t = tick("silhouette", t)
             if c.zsurface:
-                K.project_zsurface(x, self._cap_idx, self._cap_w, radii, self._samp_cap, self._samp_t, fd.front_ds,
-                                   fd.ds, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance, c.zsurface_tolerance_z2,
-                                   c.zsurface_max_push, c.relaxation,
-                                   ti, tc, p0)
+                K.project_zsurface(x, self._sidx, self._scoef, self._sn, self._samp_cap, radii, fd.inside,
+                                   fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance,
+                                   c.zsurface_tolerance_z2, c.zsurface_max_push, c.relaxation, p0)
                 t = tick("zsurface", t)
         K.endpoints(x, self._cap_idx, self._cap_w, a, b)
         e = K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
@@ -219,15 +232,31 @@ class Tracker:
         near = points[np.abs(points[:, 2] - z) < 0.5]
         return near.mean(axis=0) if len(near) else points.mean(axis=0)
 
-    def _reset_on(self, fd: FrameData, scale: float, orientation: int = 0) -> np.ndarray:
-        return reset_pose(self.body, self._robust_centroid(fd.points), scale, orientation)
+    def _reset_on(self, fd: FrameData, scale: float, orientation: int = 0, top: bool = True,
+                  dz: float = 0.0) -> np.ndarray:
+        """The reset pose on the data: centred on the foreground points' robust centroid and, if
+        ``top``, with the top of the body at the silhouette's top row (not the centroid's
+        height, which the arms and a mask spilling onto the floor shift)."""
+        # the reset pose is linear in the scale and the centroid: keep it at scale 1, centred
+        if orientation not in self._reset_templates:
+            self._reset_templates[orientation] = reset_pose(self.body, np.zeros(3), 1.0, orientation)
+        x = self._reset_templates[orientation] * scale + self._robust_centroid(fd.points)
+        x[:, 2] += dz
+        if top:
+            z = float(np.median(fd.points[:, 2]))
+            top_y = (fd.rows[0] - self.intrinsics.cy) * z / self.intrinsics.fy
+            pa, pb = self.body.endpoints(x)
+            r = self.body.cap_r * scale
+            model_top = min((pa[:, 1] - r).min(), (pb[:, 1] - r).min())
+            x[:, 1] += top_y - model_top
+        return x
 
     def _jump(self, m: int, x: np.ndarray, fd: FrameData, scale: float) -> np.ndarray:
         if m <= 6:
             side = "left" if m <= 3 else "right"
             return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
         # the reset's orientation cycles through upright and the two upside-down ones
-        orientation = (self._frame // N_PROPOSALS) % len(RESET_ROTATIONS)
+        orientation = (self._frame // N_PROPOSALS) % min(self.config.reset_orientations, len(RESET_ROTATIONS))
         return self._reset_on(fd, scale, orientation)
 
     @staticmethod
@@ -252,13 +281,13 @@ class Tracker:
         """Slow update of h towards the median ratio of the fitted to the reference lengths of
         the links named by ``body.scale_links`` (the trunk: limbs stretch to reach stray points)."""
         c = self.config
-        sel = self.body.scale_links
-        lengths = np.linalg.norm(x[self._links[sel, 0]] - x[self._links[sel, 1]], axis=1)
-        ratio = float(np.median(lengths / self.body.link_len[sel]))
+        ia, ib, ref = self._scale_links
+        d = x[ia] - x[ib]
+        ratio = float(np.median(np.sqrt((d * d).sum(axis=1)) / ref))
         s = self._scale + c.scale_rate * (ratio - self._scale)
         lo = max(c.scale_min, self._scale0 * (1.0 - c.scale_drift))
         hi = min(c.scale_max, self._scale0 * (1.0 + c.scale_drift))
-        self._scale = float(np.clip(s, lo, hi))
+        self._scale = min(max(s, lo), hi)
 
     # ------------------------------------------------------------------ the step
     def step(self, depth_mm: np.ndarray, mask: np.ndarray, detections=None) -> Pose:
@@ -283,8 +312,7 @@ class Tracker:
         timings: dict = {}
         t0 = perf_counter()
         depth_mm, mask = _checked_frame(depth_mm, mask)
-        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette,
-                        c.zsurface)
+        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
         stage = timings if timing else None
@@ -297,9 +325,15 @@ class Tracker:
         if self._x is None or self._lost:
             if self._scale is None:
                 self._scale = self._scale0 = self._initial_scale(fd)
-            x0 = self._reset_on(fd, self._scale)
-            x, e = self._optimize(x0, x0, fd, self._scale, c.init_iterations, stage)
-            best_x, best_g, best_m = x, -e + self._logp0, 0
+            # several placements of the reset pose (top at the silhouette's top or centroid at the
+            # points' centroid; nearer or farther: data only pull what lies within the outlier
+            # distance); keep the best
+            best_x, best_g, best_m = None, -np.inf, 0
+            for top, dz in ((True, 0.0), (True, -0.08), (True, 0.08), (False, 0.0)):
+                x0 = self._reset_on(fd, self._scale, top=top, dz=dz * self._scale)
+                x, e = self._optimize(x0, x0, fd, self._scale, c.init_iterations, stage)
+                if -e + self._logp0 > best_g:
+                    best_x, best_g = x, -e + self._logp0
             self._lost = False
         else:
             prev = self._x
@@ -309,16 +343,28 @@ class Tracker:
             candidates = []
             if c.jumps:
                 m = 1 + (self._frame % N_PROPOSALS)
-                candidates.append((m, self._jump(m, x, fd, self._scale), self._jump(m, prev, fd, self._scale),
-                                   self._logpm))
+                start = self._jump(m, x, fd, self._scale)
+                if m < N_PROPOSALS:
+                    # x_m: the same arm configuration applied to the previous frame's pose
+                    prior = prev.copy()
+                    for j in _ARM_JOINTS[m]:
+                        prior[j] = start[j] - start[_SHOULDER[m]] + prev[_SHOULDER[m]]
+                else:
+                    prior = start
+                candidates.append((m, start, prior, self._logpm))
             if detections is not None:
                 det = _as_detections(detections)
                 if det.size:
                     conf = float(np.clip(det[:, 4].mean(), 1e-6, 1.0))
                     candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, det),
                                        self._apply_detections(prev, det), math.log(c.jump_probability * conf)))
+            # proposals are optimised on every other point (half the cost), then scored on all
+            sub = fd.points[:: c.proposal_point_stride]
+            radii = self.body.cap_r * self._scale
             for m, start, prior, logp in candidates:
-                xm, em = self._optimize(start, prior, fd, self._scale, c.proposal_iterations, None)
+                xm, _ = self._optimize(start, prior, fd, self._scale, c.proposal_iterations, None, sub)
+                em = K.energy(xm, np.ascontiguousarray(prior), fd.points, self._cap_idx, self._cap_w, radii,
+                              c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
                 g = -em + logp
                 if g > best_g:
                     best_x, best_g, best_m = xm, g, m
