@@ -77,13 +77,17 @@ def place_camera(
     height: int,
     rng: np.random.Generator,
     distance_range: tuple[float, float] = (2.0, 4.0),
+    approach_range: tuple[float, float] = (2.2, 3.0),
 ) -> CameraPose:
     """A camera facing the subject, varied per seed, that keeps the whole motion in view.
 
-    Distance (horizontal, to the middle of the body's path) is drawn from ``distance_range``,
-    camera height from 0.7-1.7 m, aim near the body's middle with a few degrees of jitter and
-    roll; the distance is then increased, in 10 cm steps, until every body point of every frame
-    (padded by the limbs' radii) is in the image and at least 1.5 m from the camera.
+    Distance (horizontal, to the middle of the body's path) is drawn from ``distance_range``;
+    for a subject that walks toward the camera (its path spans more than 1 m in depth) it is the
+    distance to the path's near end, drawn from ``approach_range``, so the walk starts as close
+    as it can. Camera height is drawn from 0.7-1.7 m, the aim is near the body's middle with a
+    few degrees of jitter and roll; the distance is then increased, in 10 cm steps, until every
+    body point of every frame (padded by the limbs' radii) is in the image and at least 1.5 m
+    from the camera.
 
     Parameters
     ----------
@@ -91,6 +95,10 @@ def place_camera(
     """
     xz = points_world[:, :, [0, 2]].reshape(-1, 2)
     mid_xz = 0.5 * (xz.min(0) + xz.max(0))
+    path_z = points_world[:, :, 2].mean(axis=1)
+    if np.ptp(path_z) > 1.0:
+        mid_xz[1] = float(path_z.max())
+        distance_range = approach_range
     top = float(points_world[..., 1].max())
     distance = float(rng.uniform(*distance_range))
     cam_h = float(rng.uniform(0.7, 1.7))
