@@ -78,7 +78,7 @@ def measure(resolution, seeds, cfg) -> list[dict]:
         seq = make_sequence("turn_sideways", frames=240, seed=seed, resolution=resolution)
         acc = per_frame_accuracy(track_sequence(seq, cfg).joints, seq.joints)
         for side in ("left", "right"):
-            for a, b in intervals(arm_hidden(seq, side), min_length=3):
+            for a, b in intervals(arm_hidden(seq, side), min_length=3, max_gap=15):
                 if b >= len(seq):
                     continue
                 row = _row("turn", f"{seq.name} {side} {a}-{b}", acc, acc, b)

@@ -160,26 +160,38 @@ ARMS = {"left": ("left_elbow", "left_hand"), "right": ("right_elbow", "right_han
 def arm_hidden(seq: ArraySequence, side: str, behind_m: float = 0.08) -> np.ndarray:
     """(T,) bool: frames where the elbow and the hand of one arm are both hidden.
 
-    A joint is hidden where the observed surface at its pixel lies more than ``behind_m`` in
-    front of it (something, here the body, is between the camera and the joint).
+    A joint is hidden where the nearest surface measured around its pixel (3x3, pixels without
+    depth left out: sensors drop grazing surfaces and edges) lies more than ``behind_m`` in
+    front of it: something, here the body, is between the camera and the joint.
     """
     k = seq.intrinsics
+    far = np.iinfo(np.uint16).max
     hidden = np.ones(len(seq), bool)
     for name in ARMS[side]:
         j = seq.joints[:, JOINT_INDEX[name]]
         uv = np.rint(project(j, k)).astype(np.int64)
-        u = np.clip(uv[:, 0], 0, seq.width - 1)
-        v = np.clip(uv[:, 1], 0, seq.height - 1)
-        d = seq.depth_mm[np.arange(len(seq)), v, u].astype(np.float64) * 0.001
-        hidden &= (d > 0) & (d < j[:, 2] - behind_m)
+        front = np.full(len(seq), far * 0.001)
+        for t, (u, v) in enumerate(uv):
+            if 0 <= u < seq.width and 0 <= v < seq.height:
+                win = seq.depth_mm[t, max(v - 1, 0):v + 2, max(u - 1, 0):u + 2]
+                if (win > 0).any():
+                    front[t] = win[win > 0].min() * 0.001
+        hidden &= front < j[:, 2] - behind_m
     return hidden
 
 
-def intervals(flags: np.ndarray, min_length: int = 3) -> list[tuple[int, int]]:
-    """Runs of True at least ``min_length`` long, as (first, one past the last) frame."""
+def intervals(flags: np.ndarray, min_length: int = 3, max_gap: int = 0) -> list[tuple[int, int]]:
+    """Runs of True at least ``min_length`` long, as (first, one past the last) frame; runs
+    separated by at most ``max_gap`` False frames are merged first."""
     f = np.concatenate([[False], flags, [False]]).astype(np.int8)
     edges = np.flatnonzero(np.diff(f))
-    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2]) if b - a >= min_length]
+    merged: list[list[int]] = []
+    for a, b in zip(edges[::2].tolist(), edges[1::2].tolist()):
+        if merged and a - merged[-1][1] <= max_gap:
+            merged[-1][1] = b
+        else:
+            merged.append([a, b])
+    return [(a, b) for a, b in merged if b - a >= min_length]
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
