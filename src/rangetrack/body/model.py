@@ -42,6 +42,8 @@ from ..joints import JOINT_NAMES
 MODEL_JOINT_NAMES: tuple[str, ...] = JOINT_NAMES + ("left_toe", "right_toe")
 JI: dict[str, int] = {n: i for i, n in enumerate(MODEL_JOINT_NAMES)}
 N_MODEL_JOINTS = len(MODEL_JOINT_NAMES)
+#: How far below the ankle centre the foot capsule starts, along the shank (metres).
+HEEL_DROP = 0.03
 UPPER_ARM_FRACTION = 0.186 / (0.186 + 0.146)
 TRUNK = {"neck", "torso", "left_shoulder", "right_shoulder", "left_hip", "right_hip"}
 
@@ -282,8 +284,12 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
         caps.append((f"{side}_palm", wr, [f"{side}_hand"], wr + 0.13 * fore, [f"{side}_elbow", f"{side}_hand"], 0.04))
         caps.append((f"{side}_thigh", hp, [f"{side}_hip"], kn, [f"{side}_knee"], 0.5 * (r[f"{s}femur"] + r[f"{s}femur_upper"])))
         caps.append((f"{side}_shank", kn, [f"{side}_knee"], an, [f"{side}_foot"], r[f"{s}tibia"] + 0.01))
+        # the foot: from under the ankle (the heel and sole lie ~5 cm below the ankle's centre,
+        # an end point extrapolated along the shank) to the toes
         toe = rest_xml[JI[f"{side}_toe"]]
-        caps.append((f"{side}_foot", an, [f"{side}_foot"], toe, [f"{side}_toe"], 0.045))
+        shank_dir = (an - kn) / np.linalg.norm(an - kn)
+        caps.append((f"{side}_foot", an + HEEL_DROP * shank_dir, [f"{side}_knee", f"{side}_foot"], toe,
+                     [f"{side}_toe"], 0.04))
 
     c = len(caps)
     cap_idx = np.zeros((c, 6), np.int64)

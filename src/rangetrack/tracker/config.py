@@ -101,8 +101,11 @@ class TrackerConfig:
     """Lower bound of the body scale h (reference height 1.70 m)."""
     scale_max: float = 1.25
     """Upper bound of the body scale h."""
-    scale_rate: float = 0.01
-    """Per-frame rate of the slow update of h towards the scale of the fitted trunk links."""
+    scale_rate: float = 0.0
+    """Per-frame rate of the slow update of h towards the scale of the fitted trunk links.  h is
+    estimated from the silhouette's metric height whenever the person is (re-)acquired; on the
+    tuning set the slow update made h drift (rate 0.01: accuracy 0.767 vs 0.779 without), so it
+    is off by default."""
     scale_drift: float = 0.1
     """h stays within this fraction of its first estimate (from the silhouette's height): the
     fitted lengths alone would let h run away when the model stretches to explain stray points."""

@@ -244,7 +244,7 @@ class Tracker:
         x[:, 2] += dz
         if top:
             z = float(np.median(fd.points[:, 2]))
-            top_y = (fd.rows[0] - self.intrinsics.cy) * z / self.intrinsics.fy
+            top_y = (self._extent_rows(fd)[0] - self.intrinsics.cy) * z / self.intrinsics.fy
             pa, pb = self.body.endpoints(x)
             r = self.body.cap_r * scale
             model_top = min((pa[:, 1] - r).min(), (pb[:, 1] - r).min())
@@ -271,10 +271,22 @@ class Tracker:
                 out[JOINT_INDEX[child]] += delta
         return out
 
+    @staticmethod
+    def _extent_rows(fd: FrameData) -> tuple[float, float]:
+        """Top and bottom rows of the silhouette, ignoring its outermost 0.5 % of pixels at
+        each end (a mask's jittered border, floor pixels at the feet)."""
+        counts = fd.inside.sum(axis=1, dtype=np.int64)
+        cum = np.cumsum(counts)
+        total = float(cum[-1])
+        top = int(np.searchsorted(cum, 0.005 * total))
+        bottom = int(np.searchsorted(cum, 0.995 * total))
+        return float(top), float(bottom)
+
     def _initial_scale(self, fd: FrameData) -> float:
         c = self.config
         z = float(np.median(fd.points[:, 2]))
-        height_m = (fd.rows[1] - fd.rows[0] + 1) * z / self.intrinsics.fy
+        top, bottom = self._extent_rows(fd)
+        height_m = (bottom - top + 1) * z / self.intrinsics.fy
         return float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
 
     def _update_scale(self, x: np.ndarray) -> None:
@@ -323,8 +335,8 @@ class Tracker:
             return Pose(held[:N_JOINTS].copy(), held.copy(), self._scale or float("nan"), 0, float("nan"), True, timings)
 
         if self._x is None or self._lost:
-            if self._scale is None:
-                self._scale = self._scale0 = self._initial_scale(fd)
+            # (re-)acquisition: h from the silhouette's metric height (the person may have changed)
+            self._scale = self._scale0 = self._initial_scale(fd)
             # several placements of the reset pose (top at the silhouette's top or centroid at the
             # points' centroid; nearer or farther: data only pull what lies within the outlier
             # distance); keep the best
