@@ -1,4 +1,5 @@
-"""``rangetrack demo``: render the default synthetic sequence, its picture and its video."""
+"""``rangetrack demo``: render the default synthetic sequence, track it, print accuracy and speed,
+write a picture and a video of the tracked skeleton over the depth."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ DEMO_SEED = 0
 
 
 def register(sub) -> None:
-    p = sub.add_parser("demo", help="render the default synthetic sequence, a picture and a video of it")
+    p = sub.add_parser("demo", help="render the default synthetic sequence, track it, print accuracy and fps, "
+                       "write a picture and a video of the tracked skeleton")
     p.add_argument("--output-dir", default="out/demo", help="folder for the files (default out/demo)")
     p.add_argument("--frames", default="150", help="number of frames (default 150)")
     p.set_defaults(func=run)
@@ -38,8 +40,19 @@ def run(args) -> int:
     seq_path = out / "demo.npz"
     save_sequence_npz(seq, seq_path)
     print(f"sequence: {seq_path} ({seq.name}: {len(seq)} frames {seq.width}x{seq.height})")
-    picture = write_view(seq, out / "demo.png")
+    from ..io import save_track_npz
+    from ..tracker import TrackerConfig
+    from .cmd_eval import evaluate_sequence
+
+    poses: list = []
+    result = evaluate_sequence(seq, TrackerConfig.preset("full"), progress=True, poses=poses)
+    track = result["track"]
+    save_track_npz(track, out / "demo_track.npz")
+    print(f"track:    {out / 'demo_track.npz'} (ray-constrained ICP, variant full)")
+    print(f"accuracy: {result['accuracy']:.3f} of joints within 10 cm, mean error {result['mean_error_m'] * 100:.1f} cm")
+    print(f"speed:    {result['fps']:.0f} frames/s on one thread")
+    picture = write_view(seq, out / "demo.png", track)
     print(f"picture:  {picture}")
-    video = write_view(seq, out / "demo.mp4")
+    video = write_view(seq, out / "demo.mp4", track)
     print(f"video:    {video}")
     return 0

@@ -35,8 +35,9 @@ def single_thread() -> None:
     cv2.setNumThreads(1)
 
 
-def evaluate_sequence(seq, cfg, progress: bool = False) -> dict:
-    """Track ``seq`` (an ArraySequence with joints) and return the evaluation dict (without names)."""
+def evaluate_sequence(seq, cfg, progress: bool = False, poses: list | None = None) -> dict:
+    """Track ``seq`` (an ArraySequence with joints) and return the evaluation dict (without names)
+    and, under ``"track"``, the track; ``poses`` receives the instrumented pass's poses."""
     from ..evaluation.metrics import evaluate  # noqa: PLC0415
 
     single_thread()
@@ -49,7 +50,7 @@ def evaluate_sequence(seq, cfg, progress: bool = False) -> dict:
     t0 = perf_counter()
     track = track_sequence(seq, cfg, progress=progress)
     elapsed = perf_counter() - t0
-    poses: list = []
+    poses = [] if poses is None else poses
     track_sequence(seq, cfg.with_(timing=True), poses=poses)
     stage_ms = {s: 1000.0 * float(np.mean([p.timings.get(s, 0.0) for p in poses])) for s in STAGES}
     if not cfg.jumps:
@@ -62,6 +63,7 @@ def evaluate_sequence(seq, cfg, progress: bool = False) -> dict:
     out = evaluate(track.joints, seq.joints)
     out["fps"] = len(seq) / elapsed if elapsed > 0 else float("inf")
     out["stage_ms"] = stage_ms
+    out["track"] = track
     return out
 
 
