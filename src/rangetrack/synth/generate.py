@@ -53,7 +53,8 @@ def make_sequence(
     seed : int, seeds the subject, its motion's variation, camera, scene and sensor noise
     sensor : "kinect" or "tof"
     resolution : (width, height) in pixels, or None for the sensor's native size
-    bvh : path of a BVH file (y up, metres) to use instead of a named motion
+    bvh : path of a BVH file (y up, any length unit, CMU or Mixamo joint names) to use instead
+        of a named motion
     fps : float, frame rate
     progress : bool, show a progress bar on stderr
 

@@ -8,9 +8,8 @@ Kinect v1 (structured light)
     with its variance reduced by the quantisation's own (step^2 / 12), so the total spread of a
     measurement matches sigma(z). The projector sits 7.5 cm to the camera's +x: surfaces it
     cannot light (the band beside an object's edge) read 0. Pixels along depth edges drop out at
-    random (most on the
-    far side), as do surfaces seen at a grazing angle (beyond 75 deg from the ray) and small
-    speckle blobs; the range is 0.5-8 m.
+    random (most on the far side), as do surfaces seen at a grazing angle (beyond 75 deg from
+    the ray) and small speckle blobs; the range is 0.5-8 m.
 ToF (SwissRanger SR4000-like)
     176 x 144, 43.6 deg horizontal field of view, Gaussian noise along the ray growing with the
     square of the distance (sigma = 2 mm + 1.5e-3 r^2 m), flying pixels: at a depth edge a
@@ -21,16 +20,12 @@ Both quantise to millimetres (uint16, 0 = no measurement).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
-
 import cv2
 import numpy as np
 
 from ..camera import Intrinsics, kinect_v1_intrinsics
 from ..errors import InputError
 from . import _kernels
-
-SensorName = Literal["kinect", "tof"]
 
 #: Kinect v1: native focal length (px at 640x480), projector baseline (m), disparity subpixel steps.
 KINECT_FOCAL_NATIVE = 580.0
