@@ -20,6 +20,7 @@ Both quantise to millimetres (uint16, 0 = no measurement).
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
