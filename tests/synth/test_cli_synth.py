@@ -39,6 +39,8 @@ def test_small_sequence_written_and_valid(tmp_path, capsys):
         (["--motion", "wave", "-o", "x.png"], "must be a .npz"),
         (["--bvh", "missing.bvh", "-o", "x.npz"], "missing.bvh: cannot read BVH file"),
         ([], "nothing to do"),
+        (["--list", "--frames", "10"], "--frames: does not apply to --list"),
+        (["--benchmark", "x", "-o", "x.npz"], "-o: does not apply to --benchmark"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(argv, match, capsys, tmp_path, monkeypatch):

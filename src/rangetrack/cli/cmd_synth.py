@@ -21,9 +21,9 @@ def register(sub) -> None:
     what.add_argument("--list", action="store_true", help="list the motions and exit")
     what.add_argument("--benchmark", metavar="DIR", help="write the fixed benchmark set into DIR/{tune,test}")
     # Numbers are parsed here, not by argparse, so a bad value is a one-line InputError.
-    p.add_argument("--frames", default="300", help="number of frames (default 300)")
-    p.add_argument("--seed", default="0", help="random seed: subject, camera, scene, noise (default 0)")
-    p.add_argument("--sensor", default="kinect", help="kinect or tof (default kinect)")
+    p.add_argument("--frames", help="number of frames (default 300)")
+    p.add_argument("--seed", help="random seed: subject, camera, scene, noise (default 0)")
+    p.add_argument("--sensor", help="kinect or tof (default kinect)")
     p.add_argument("--resolution", metavar="WxH", help="image size (default 320x240 kinect, 176x144 tof)")
     p.add_argument("--workers", default="2", help="processes for --benchmark (default 2)")
     p.add_argument("-o", "--output", metavar="OUT.npz", help="sequence file to write")
@@ -52,6 +52,12 @@ def _resolution(text: str | None, sensor: str) -> tuple[int, int] | None:
 def run(args) -> int:
     from ..synth.motions import PROCEDURAL, mocap_motions
 
+    if args.list or args.benchmark:
+        given = [f"--{k}" for k in ("frames", "seed", "sensor", "resolution") if getattr(args, k) is not None]
+        given += ["-o"] if args.output else []
+        if given:
+            what = "--list" if args.list else "--benchmark"
+            raise InputError(given[0], f"does not apply to {what}, which has its own fixed settings")
     if args.list:
         for name, m in PROCEDURAL.items():
             print(f"{name}\tprocedural\t{m.difficulty}\t{m.description}")
@@ -75,14 +81,15 @@ def run(args) -> int:
         raise InputError("-o", "no output file, expected -o OUT.npz")
     if not args.output.lower().endswith(".npz"):
         raise InputError(args.output, "output must be a .npz sequence file")
-    frames = _int("--frames", args.frames, 1)
-    seed = _int("--seed", args.seed, 0)
-    resolution = _resolution(args.resolution, args.sensor)
+    frames = _int("--frames", args.frames or "300", 1)
+    seed = _int("--seed", args.seed or "0", 0)
+    sensor = args.sensor or "kinect"
+    resolution = _resolution(args.resolution, sensor)
 
     from ..io import save_sequence_npz
     from ..synth import make_sequence
 
-    seq = make_sequence(args.motion, frames=frames, seed=seed, sensor=args.sensor, resolution=resolution,
+    seq = make_sequence(args.motion, frames=frames, seed=seed, sensor=sensor, resolution=resolution,
                         bvh=args.bvh, progress=True)  # fmt: skip
     save_sequence_npz(seq, args.output)
     print(f"{args.output}: {len(seq)} frames {seq.width}x{seq.height} ({seq.name})")
