@@ -92,7 +92,7 @@ def main(argv=None) -> int:
         masks, ms = segment_timed(seq)
         iou = mask_iou(masks, seq.extras["mask_true"])
         row = {"sequence": path.stem, "frames": len(seq), "iou": float(np.nanmean(iou)),
-               "iou_min": float(np.nanmin(iou)), "ms_per_frame": ms, "pixels": seq.height * seq.width}  # fmt: skip
+               "iou_min": float(np.nanmin(iou)), "ms_per_frame": ms, "size": (seq.height, seq.width)}  # fmt: skip
         if seq.has_mask:
             row["iou_given_mask"] = float(np.nanmean(mask_iou(seq.mask, seq.extras["mask_true"])))
         if args.track and seq.has_joints:
@@ -112,10 +112,12 @@ def main(argv=None) -> int:
         return 2
     mean_iou = np.mean([r["iou"] for r in rows])
     frames = sum(r["frames"] for r in rows)
-    ms = sum(r["ms_per_frame"] * r["frames"] for r in rows) / frames
-    sizes = sorted({r["pixels"] for r in rows})
-    print(f"mean IoU {mean_iou:.3f} over {len(rows)} sequences ({frames} frames); "
-          f"{ms:.2f} ms/frame at {', '.join(str(s) for s in sizes)} pixels")  # fmt: skip
+    speed = []
+    for size in sorted({r["size"] for r in rows}, reverse=True):
+        same = [r for r in rows if r["size"] == size]
+        n = sum(r["frames"] for r in same)
+        speed.append(f"{sum(r['ms_per_frame'] * r['frames'] for r in same) / n:.2f} ms/frame at {size[1]}x{size[0]}")
+    print(f"mean IoU {mean_iou:.3f} over {len(rows)} sequences ({frames} frames); {', '.join(speed)}")
     if all("acc_given" in r for r in rows):
         given, seg, loop = (np.mean([r[k] for r in rows]) for k in ("acc_given", "acc_segmented", "acc_in_loop"))
         print(f"tracking accuracy (full): given masks {given:.3f}; segmented masks {seg:.3f} ({seg - given:+.3f}); "

@@ -36,7 +36,7 @@ def label_components(
     area_per_z2: float,
     jump_base_m: float = 0.06,
     jump_per_m: float = 0.02,
-    jump_per_m2: float = 0.01,
+    jump_per_m2: float = 0.005,
 ) -> Components:
     """Connected components of ``candidate``, split at depth discontinuities.
 

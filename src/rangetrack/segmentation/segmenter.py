@@ -68,7 +68,7 @@ class SegmenterConfig:
     """Neighbouring pixels whose depths differ by this (plus the two terms below) are not connected."""
     jump_per_m: float = 0.02
     """Growth of the discontinuity threshold with depth (grazing surfaces step more per pixel)."""
-    jump_per_m2: float = 0.01
+    jump_per_m2: float = 0.005
     """Growth with depth squared (noise and quantisation of the depth)."""
     edge_factor: float = 0.4
     """Mixed pixels are this many discontinuity thresholds from both the nearest and the farthest
