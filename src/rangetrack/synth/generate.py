@@ -43,6 +43,7 @@ def make_sequence(
     bvh: str | os.PathLike | None = None,
     fps: float = 30.0,
     progress: bool = False,
+    max_approach_m: float = 2.0,
 ) -> ArraySequence:
     """Render a synthetic depth sequence with ground truth.
 
@@ -57,6 +58,10 @@ def make_sequence(
         of a named motion
     fps : float, frame rate
     progress : bool, show a progress bar on stderr
+    max_approach_m : float, metres. A motion capture subject that walks toward the camera over
+        a longer path is kept only for its last ``max_approach_m`` of approach: the camera is
+        placed before the path's near end, and a long walk would otherwise start beyond a depth
+        camera's working range (5-8 m for the CMU walks).
 
     Returns
     -------
@@ -79,9 +84,11 @@ def make_sequence(
     model = make_sensor(sensor, resolution)
     rng = np.random.default_rng(seed)
     subject = Subject.random(rng)
-    points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)
     if bvh is not None or motion not in PROCEDURAL:
-        points = _face_forward(points)
+        points = _face_forward(motion_points(motion, bvh, 10**7, fps, rng, subject.height))
+        points = _last_approach(points, max_approach_m)[: int(frames)]
+    else:
+        points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)
     points = _turn(points, rng.uniform(-10.0, 10.0))
     body_kinds, body_params = body_primitives(points, subject)
     pose = place_camera(points, model.intrinsics, model.width, model.height, rng)
@@ -133,6 +140,14 @@ def make_sequence(
             "cam_from_world": cam_from_world,
         },
     )
+
+
+def _last_approach(points: np.ndarray, max_approach_m: float) -> np.ndarray:
+    """Drop the leading frames of a walk toward +z until its pelvis path spans ``max_approach_m``."""
+    path_z = points[:, POINT_INDEX["pelvis"], 2]
+    near = float(path_z.max())
+    first = int(np.argmax(path_z >= near - max_approach_m))
+    return points[first:]
 
 
 def _floor_near(z: np.ndarray, floor: np.ndarray, points_cam: np.ndarray, k, radius: float) -> np.ndarray:
