@@ -60,16 +60,17 @@ def measure(seqs, cfg) -> tuple[float, dict]:
     warm.step(first.depth_mm, first.mask)
     warm.step(first.depth_mm, first.mask)
     n = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     for s in seqs:
         track_sequence(s, cfg)
         n += len(s)
-    fps = n / (time.perf_counter() - t0)
+    fps_wall = n / (time.perf_counter() - t0)
+    fps = n / (time.thread_time() - c0)
     poses = []
     for s in seqs:
         track_sequence(s, cfg.with_(timing=True), poses=poses)
     stages = {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
-    return fps, stages
+    return fps, fps_wall, stages
 
 
 def main() -> None:
@@ -80,21 +81,26 @@ def main() -> None:
     args = ap.parse_args()
     cv2.setNumThreads(1)
     base = load_set(args.set_dir, args.sequences, args.frames)
-    print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; {sum(map(len, base))} frames per run")
+    print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores at the start; "
+          f"{sum(map(len, base))} frames per run")
+    print("fps: frames per second of the tracking thread's CPU time (wall-clock fps in brackets,")
+    print("which other processes on a shared machine lower); stage ms: wall clock, instrumented pass")
     print("| resolution | variant | fps | " + " | ".join(f"{s} ms" for s in STAGES) + " |")
     print("|---|---|---|" + "---|" * len(STAGES))
     results = {}
     for size in RESOLUTIONS:
         seqs = [resample(s, size) for s in base]
         for name in ("full", "aicp"):
-            fps, st = measure(seqs, TrackerConfig.preset(name))
+            fps, fps_wall, st = measure(seqs, TrackerConfig.preset(name))
             results[(size, name)] = fps
-            print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} | " + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
+            print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} ({fps_wall:.0f}) | "
+                  + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
     r = results[((320, 240), "full")] / results[((320, 240), "aicp")]
     print(f"# full / aicp speed at 320x240: {r:.2f}")
     t_small = 1 / results[((160, 120), "full")]
     t_large = 1 / results[((640, 480), "full")]
     print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
+    print(f"# load average {os.getloadavg()[0]:.2f} at the end")
 
 
 if __name__ == "__main__":

@@ -146,7 +146,7 @@ def test_silhouette_projection_brings_points_inside_and_leaves_inside_alone():
     depth, inside, labels, table = _frame(x)
     p = np.zeros(3)
     y = x.copy()
-    args = (*_samples(), inside, labels, table, 1, KI.fx, KI.fy, KI.cx, KI.cy)
+    args = (*_samples(), inside, labels, table, 1, 1, KI.fx, KI.fy, KI.cx, KI.cy)
     assert K.project_silhouette(y, *args, 1.0, 0.0, p) == 0
     assert np.array_equal(x, y)
     # shift the pose sideways by 0.3 m: centre-line points leave the silhouette

@@ -1,15 +1,16 @@
 """``rangetrack eval SEQ --json``: track a sequence with ground truth and print the evaluation JSON.
 
 Standard output carries exactly one JSON object (FORMAT.md); progress goes to standard error.
-``fps`` counts tracked frames per second on one thread, after a warm-up that compiles the
-kernels, with loading excluded; ``stage_ms`` comes from a second, instrumented pass.
+``fps`` counts tracked frames per second of the tracking thread's CPU time (so that other work
+on a shared machine does not count), after a warm-up that compiles the kernels, with loading
+excluded; ``stage_ms`` comes from a second, instrumented pass (wall clock per stage).
 """
 
 from __future__ import annotations
 
 import json
 import os
-from time import perf_counter
+from time import thread_time
 
 import numpy as np
 
@@ -47,9 +48,9 @@ def evaluate_sequence(seq, cfg, progress: bool = False, poses: list | None = Non
     warm = Tracker(cfg, seq.intrinsics)
     warm.step(first.depth_mm, mask0)
     warm.step(first.depth_mm, mask0)
-    t0 = perf_counter()
+    t0 = thread_time()
     track = track_sequence(seq, cfg, progress=progress)
-    elapsed = perf_counter() - t0
+    elapsed = thread_time() - t0
     poses = [] if poses is None else poses
     track_sequence(seq, cfg.with_(timing=True), poses=poses)
     stage_ms = {s: 1000.0 * float(np.mean([p.timings.get(s, 0.0) for p in poses])) for s in STAGES}

@@ -290,18 +290,21 @@ def _sample_point(x, sidx, scoef, n, p):
 
 
 @numba.njit(cache=True)
-def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
+def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, f, fx, fy, cx, cy,
                        tol_ds, alpha, p):
     """Centre-line points projecting outside the silhouette move to the nearest inside pixel.
 
     The sample points are ``sum_k samp_coef[s, k] x[samp_idx[s, k]]`` (k < samp_n[s], see
-    :func:`sample_coefs`).  ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution; the
-    (row, column) of the nearest inside pixel there is ``table_ds[labels_ds[v, u]]``.  The point
-    keeps its depth.  Points within ``tol_ds`` low-resolution pixels of the silhouette are left
-    alone (masks are uncertain by a pixel or two at their boundary).  Returns points moved.
+    :func:`sample_coefs`).  ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution;
+    the nearest inside cell of a grid f times coarser is ``table_ds[labels_ds[v // f, u // f]]``
+    (row, column).  The point keeps its depth.  Points within ``tol_ds`` cells of ``inside_ds``
+    of that target are left alone (masks are uncertain by a pixel or two at their boundary).
+    Returns the number of points moved.
     """
     h = inside_ds.shape[0]
     w = inside_ds.shape[1]
+    hc = labels_ds.shape[0]
+    wc = labels_ds.shape[1]
     moved = 0
     for s in range(samp_n.shape[0]):
         n = samp_n[s]
@@ -314,20 +317,23 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
         inside_img = 0 <= ui < w and 0 <= vi < h
         if inside_img and inside_ds[vi, ui]:
             continue
-        ui = min(max(ui, 0), w - 1)
-        vi = min(max(vi, 0), h - 1)
-        lab = labels_ds[vi, ui]
+        uc = min(max(ui // f, 0), wc - 1)
+        vc = min(max(vi // f, 0), hc - 1)
+        lab = labels_ds[vc, uc]
         nv = table_ds[lab, 0]
         nu = table_ds[lab, 1]
         if nv < 0:
             continue
-        if inside_img and (nv - vi) ** 2 + (nu - ui) ** 2 <= tol_ds * tol_ds:
+        # the target cell's centre, in cells of inside_ds
+        tv = (nv + 0.5) * f - 0.5
+        tu = (nu + 0.5) * f - 0.5
+        if inside_img and (tv - vi) ** 2 + (tu - ui) ** 2 <= tol_ds * tol_ds:
             continue
-        # target: the centre of the nearest inside (low-resolution) pixel, at the point's depth
-        tx = (((nu + 0.5) * ds - 0.5) - cx) * z / fx
-        ty = (((nv + 0.5) * ds - 0.5) - cy) * z / fy
-        f = 1.0 - alpha
-        distribute(x, f * (tx - p[0]), f * (ty - p[1]), 0.0, samp_idx[s], samp_coef[s], n)
+        # target: that centre in the image, at the point's depth
+        tx = (((tu + 0.5) * ds - 0.5) - cx) * z / fx
+        ty = (((tv + 0.5) * ds - 0.5) - cy) * z / fy
+        a = 1.0 - alpha
+        distribute(x, a * (tx - p[0]), a * (ty - p[1]), 0.0, samp_idx[s], samp_coef[s], n)
         moved += 1
     return moved
 
@@ -401,7 +407,7 @@ def prior_energy(x, x_prior):
 
 @numba.njit(cache=True)
 def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_target, link_eps,
-             pairs, samp_idx, samp_coef, samp_n, samp_cap, inside_ds, labels_ds, table_ds, ds, inside, depth_mm, z_rad,
+             pairs, samp_idx, samp_coef, samp_n, samp_cap, inside_ds, labels_ds, table_ds, ds, dt_f, inside, depth_mm, z_rad,
              fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
              do_links, do_collision, do_silhouette, do_zsurface, work):
@@ -427,8 +433,8 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
         if do_collision:
             project_collisions(x, cap_idx, cap_w, coll_radii, pairs, alpha, tmp_idx, tmp_coef, a, b)
         if do_silhouette:
-            project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, fx, fy, cx, cy,
-                               sil_tol, alpha, p0)
+            project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, table_ds, ds, dt_f,
+                               fx, fy, cx, cy, sil_tol, alpha, p0)
         if do_zsurface:
             project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, z_rad, fx, fy, cx, cy,
                              z_tol, z_tol2, z_max, alpha, p0)

@@ -85,13 +85,17 @@ class TrackerConfig:
     zsurface_tolerance_z2: float = 0.003
     """Depth-dependent part of the Z-surface tolerance (1/metre): range sensors' noise grows with
     the square of the distance."""
-    zsurface_window: int = 2
+    zsurface_window: int = 1
     """The observed depth of a model point is the nearest foreground depth within this many
     pixels of its pixel (a single noisy or mixed pixel is no evidence of free space)."""
     zsurface_max_push: float = 0.3
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres)."""
 
+    silhouette_dt_factor: int = 1
+    """The nearest-pixel distance transform of the silhouette is computed this many times
+    coarser than the silhouette test (it is the costly part and only guides points outside).
+    On the tuning set 2 was faster but less accurate (0.725 vs 0.790), so the default is 1."""
     silhouette_tolerance: float = 2.5
     """Centre-line points this close to the silhouette (full-resolution pixels) count as inside:
     foreground masks are uncertain by a pixel or two at their boundary."""

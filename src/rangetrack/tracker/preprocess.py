@@ -23,14 +23,16 @@ class FrameData(NamedTuple):
     inside_ds : ndarray (h, w) uint8
         The silhouette for the free-space constraint at 1/ds resolution: the foreground and the
         pixels without depth next to it; a low-resolution pixel is inside if any of its pixels is.
-    labels_ds, table_ds : ndarray (h, w) int32, ndarray (n + 1, 2) int32
-        The nearest inside pixel of ``inside_ds`` for every pixel: its (row, column) is
-        ``table_ds[labels_ds[v, u]]`` (see :func:`nearest_inside`).
+    labels_ds, table_ds : ndarray (h', w') int32, ndarray (n + 1, 2) int32
+        The nearest inside cell of the silhouette on a grid ``dt_factor`` times coarser than
+        ``inside_ds``: its (row, column) is ``table_ds[labels_ds[v, u]]`` (:func:`nearest_inside`).
     inside : ndarray (H, W) uint8
         Foreground with depth, full resolution.
     depth_mm : ndarray (H, W) uint16
     ds : int
-        Downsampling factor of the distance transform.
+        Downsampling factor of the silhouette test.
+    dt_factor : int
+        The distance transform's grid is this many times coarser than ``inside_ds``.
     rows : (int, int)
         First and last image row holding foreground (for the scale of the silhouette).
     """
@@ -43,6 +45,7 @@ class FrameData(NamedTuple):
     inside: np.ndarray
     depth_mm: np.ndarray
     ds: int
+    dt_factor: int
     rows: tuple
 
 
@@ -132,8 +135,13 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.n
 
 
 def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, max_points: int,
-               silhouette_max_width: int, need_silhouette: bool) -> FrameData:
-    """Build the :class:`FrameData` of one frame (see the class for the fields)."""
+               silhouette_max_width: int, need_silhouette: bool, dt_factor: int = 1) -> FrameData:
+    """Build the :class:`FrameData` of one frame (see the class for the fields).
+
+    The silhouette is tested at 1/ds of the image's resolution (ds: the smallest integer making
+    it at most ``silhouette_max_width`` wide), its nearest-pixel distance transform computed
+    ``dt_factor`` times coarser still (the transform is the costly part; only points outside
+    the silhouette use it)."""
     h, w = mask.shape
     inside = np.empty((h, w), np.uint8)
     n_fg, r0, r1 = foreground(mask, depth_mm, inside)
@@ -141,9 +149,17 @@ def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, m
     ds = max(1, int(np.ceil(w / silhouette_max_width)))
     if need_silhouette and n_fg:
         inside_ds = silhouette_lowres(inside, depth_mm, ds)
-        labels, table = nearest_inside(inside_ds)
+        if dt_factor > 1:
+            hh, ww = inside_ds.shape
+            f = dt_factor
+            pad = np.zeros((-(-hh // f) * f, -(-ww // f) * f), np.uint8)
+            pad[:hh, :ww] = inside_ds
+            coarse = pad.reshape(pad.shape[0] // f, f, pad.shape[1] // f, f).max(axis=(1, 3))
+        else:
+            coarse = inside_ds
+        labels, table = nearest_inside(np.ascontiguousarray(coarse))
     else:
         inside_ds = np.zeros((1, 1), np.uint8)
         labels, table = np.zeros((1, 1), np.int32), np.full((1, 2), -1, np.int32)
     rows = (int(r0), int(r1)) if n_fg else (0, 0)
-    return FrameData(points, n_fg, inside_ds, labels, table, inside, depth_mm, ds, rows)
+    return FrameData(points, n_fg, inside_ds, labels, table, inside, depth_mm, ds, max(1, dt_factor), rows)

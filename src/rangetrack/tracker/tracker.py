@@ -176,7 +176,7 @@ class Tracker:
             e = K.optimize(
                 x, xp, pts, self._cap_idx, self._cap_w, radii, coll, self._links, target,
                 self._link_eps, self._pairs, self._sidx, self._scoef, self._sn, self._samp_cap, fd.inside_ds, fd.labels_ds, fd.table_ds,
-                fd.ds, fd.inside, fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
+                fd.ds, fd.dt_factor, fd.inside, fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
                 c.relaxation, c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, c.zsurface_tolerance,
                 c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self._work,
@@ -212,7 +212,7 @@ class Tracker:
                 t = tick("collision", t)
             if c.silhouette:
                 K.project_silhouette(x, self._sidx, self._scoef, self._sn, fd.inside_ds, fd.labels_ds, fd.table_ds,
-                                     fd.ds, k.fx, k.fy, k.cx, k.cy, c.silhouette_tolerance / fd.ds, c.relaxation, p0)
+                                     fd.ds, fd.dt_factor, k.fx, k.fy, k.cx, k.cy, c.silhouette_tolerance / fd.ds, c.relaxation, p0)
                 t = tick("silhouette", t)
             if c.zsurface:
                 K.project_zsurface(x, self._sidx, self._scoef, self._sn, self._samp_cap, radii, fd.inside,
@@ -324,7 +324,8 @@ class Tracker:
         timings: dict = {}
         t0 = perf_counter()
         depth_mm, mask = _checked_frame(depth_mm, mask)
-        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette)
+        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette,
+                        c.silhouette_dt_factor)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
         stage = timings if timing else None
