@@ -134,6 +134,21 @@ class BackgroundModel:
         candidate = (valid & (~self.certain | ~known)) | in_front
         return candidate, evidence
 
+    def weak_candidates(self, z_m: np.ndarray, thr_m: np.ndarray, factor: float) -> np.ndarray:
+        """Pixels in front of a certain background by ``factor`` times the threshold only.
+
+        Too close to the background to be foreground on their own, but a person's hand on the
+        floor or back against the wall is there: they may join a mask they continue.
+
+        Returns
+        -------
+        ndarray (H, W) bool
+        """
+        valid = z_m > 0
+        return valid & self.certain & (self.bg_m > 0) & (z_m < self.bg_m - factor * thr_m) & (
+            z_m >= self.bg_m - thr_m
+        )
+
     def learn(self, z_m: np.ndarray, frozen: np.ndarray, near: np.ndarray, thr_m: np.ndarray) -> None:
         """Update the learnt model with a frame, leaving the pixels in ``frozen`` alone.
 

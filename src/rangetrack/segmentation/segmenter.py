@@ -56,6 +56,8 @@ class SegmenterConfig:
     """Growth of the floor band with depth squared (times the ray's cosine to the normal)."""
     foot_min_m: float = 0.015
     """Pixels of the floor band higher than this above the floor may be a foot ..."""
+    weak_fg_factor: float = 0.3
+    """Pixels in front of a certain background by this fraction of the threshold may join too (1: none)."""
     foot_reach_m: float = 0.25
     """... when depth-continuous with the person within this distance (in pixels at its depth)."""
     floor_refit_frames: int = 30
@@ -344,11 +346,14 @@ class Segmenter:
 
         thr = self.background.threshold_m(z)
         candidate, evidence = self.background.candidates(z, thr)
-        weak_floor = None
+        # pixels that may join the mask where they continue it: the floor band above foot
+        # height, and pixels somewhat in front of a certain background (hysteresis)
+        weak = self.background.weak_candidates(z, thr, cfg.weak_fg_factor)
         band = np.zeros(self.shape, bool)
         if self.floor is not None:
             band, height = self._floor_band(z)
-            weak_floor = candidate & band & (height > cfg.foot_min_m)
+            on_floor = band & (height <= cfg.foot_min_m)
+            weak = ((candidate & band) | weak) & ~on_floor
             candidate &= ~band
             up, up_offset = self.floor.normal, self.floor.offset
         else:
@@ -367,7 +372,7 @@ class Segmenter:
             chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, band, weak_floor)
+            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, band, weak)
         else:
             mask = np.zeros(self.shape, bool)
 
@@ -422,13 +427,14 @@ class Segmenter:
             near[box] |= np.abs(z[box] - self._person_z) < cfg.near_dz_m
         self.background.learn(z, frozen, near, thr)
 
-    def _clean(self, mask, z, valid, edge, candidate, floor, weak_floor) -> np.ndarray:
+    def _clean(self, mask, z, valid, edge, candidate, floor, weak) -> np.ndarray:
         """Give the pixels left out of the components a side.
 
         Mixed pixels (candidates only) join the mask where they continue it without a depth
-        jump, at most ``edge_rounds`` pixels deep; so do pixels of the floor band that stand
-        clearly above the floor (``weak_floor``), at most ``foot_reach_m`` from the mask: the
-        feet, which the floor band cuts. Depth cameras also lose pixels along
+        jump, at most ``edge_rounds`` pixels deep; so do the ``weak`` pixels, at most
+        ``foot_reach_m`` from the mask: those of the floor band that stand clearly above the
+        floor (the feet, which the band cuts) and those a little in front of a certain
+        background (a hand on the floor). Depth cameras also lose pixels along
         edges and in specks, and the person's own are part of its silhouette: an unmeasured or
         remaining mixed pixel joins the mask when, in the 3x3 window around it, the mask's
         pixels outnumber the other measured ones by ``fill_ratio``: inside the outline they do,
@@ -438,8 +444,8 @@ class Segmenter:
         m = mask.copy()
         jump = (cfg.jump_base_m, cfg.jump_per_m, cfg.jump_per_m2)
         _kernels.grow_region(m, edge & candidate, z, *jump, cfg.edge_rounds)
-        if weak_floor is not None and cfg.foot_reach_m > 0:
-            _kernels.grow_region(m, weak_floor, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
+        if cfg.foot_reach_m > 0:
+            _kernels.grow_region(m, weak, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
         # the floor band is decided (floor) even where it is mixed: a floor seen at a grazing
         # angle steps in depth from row to row
         decided = valid & ~(edge & ~m & ~floor)
