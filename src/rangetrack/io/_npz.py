@@ -50,6 +50,19 @@ def read_npz(path: str | os.PathLike) -> dict[str, np.ndarray]:
         raise InputError(path, f"cannot be read: {exc.strerror or exc}") from None
 
 
+def write_npz(fh, arrays: dict[str, np.ndarray], compresslevel: int | None = 1) -> None:
+    """Write ``arrays`` as an ``.npz`` archive to the open binary file ``fh``.
+
+    ``compresslevel`` None stores uncompressed; 1 (fast deflate) is the default because depth
+    video compresses about as well at level 1 as at NumPy's level 6, in half the time.
+    """
+    mode = zipfile.ZIP_STORED if compresslevel is None else zipfile.ZIP_DEFLATED
+    with zipfile.ZipFile(fh, "w", compression=mode, compresslevel=compresslevel, allowZip64=True) as zf:
+        for key, value in arrays.items():
+            with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+
+
 def describe(a: np.ndarray) -> str:
     """``shape (2, 3)`` style text for error messages."""
     return f"shape {tuple(a.shape)}"

@@ -10,7 +10,7 @@ import numpy as np
 from ..camera import Intrinsics
 from ..errors import InputError
 from ..joints import JOINT_NAMES, N_JOINTS
-from ._npz import describe, read_npz, require_dtype, require_finite
+from ._npz import describe, read_npz, require_dtype, require_finite, write_npz
 from .atomic import atomic_path
 from .sequence import ArraySequence, check_joint_names
 
@@ -148,7 +148,6 @@ def save_sequence_npz(sequence: ArraySequence, path: str | os.PathLike, compress
         arrays["timestamps"] = np.asarray(sequence.timestamps_s, dtype=np.float64)
     for key, value in sequence.extras.items():
         arrays.setdefault(key, np.asarray(value))
-    writer = np.savez_compressed if compress else np.savez
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            writer(fh, **arrays)
+            write_npz(fh, arrays, compresslevel=1 if compress else None)

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..joints import JOINT_NAMES, N_JOINTS
-from ._npz import describe, read_npz, require_dtype
+from ._npz import describe, read_npz, require_dtype, write_npz
 from .atomic import atomic_path
 from .sequence import check_joint_names
 
@@ -79,7 +79,7 @@ def save_track_npz(track: Track, path: str | os.PathLike) -> None:
     """Write a track ``.npz`` file atomically (temporary name, then rename)."""
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **track_arrays(track))
+            write_npz(fh, track_arrays(track))
 
 
 def load_track_npz(path: str | os.PathLike) -> Track:
