@@ -42,9 +42,9 @@ def per_frame_accuracy(estimate: np.ndarray, truth: np.ndarray) -> np.ndarray:
     return good / np.maximum(known.sum(axis=1), 1)
 
 
-def recovery_frames(accuracy: np.ndarray, back: int) -> int | None:
-    """Frames from ``back`` to the first frame at or above 0.9 accuracy (0: at once; None: never)."""
-    ok = np.flatnonzero(accuracy[back:] >= GOOD_ACCURACY)
+def recovery_frames(accuracy: np.ndarray, back: int, level: float = GOOD_ACCURACY) -> int | None:
+    """Frames from ``back`` to the first frame at or above ``level`` accuracy (0: at once; None: never)."""
+    ok = np.flatnonzero(accuracy[back:] >= level)
     return int(ok[0]) if ok.size else None
 
 
