@@ -61,6 +61,9 @@ class TrackerConfig:
     proposal_iterations: int = 5
     """Iterations for the scheduled jump proposal (started from the m = 0 result with the jump
     applied)."""
+    reset_iterations: int = 20
+    """Iterations for the reset proposal (m = 7), which starts far from the current pose (it is
+    scheduled one frame in seven; tuning set: 5 -> 0.790, 20 -> 0.822, 40 -> 0.823)."""
     proposal_point_stride: int = 2
     """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40

@@ -375,7 +375,8 @@ class Tracker:
             sub = fd.points[:: c.proposal_point_stride]
             radii = self.body.cap_r * self._scale
             for m, start, prior, logp in candidates:
-                xm, _ = self._optimize(start, prior, fd, self._scale, c.proposal_iterations, None, sub)
+                n_it = c.reset_iterations if m == N_PROPOSALS else c.proposal_iterations
+                xm, _ = self._optimize(start, prior, fd, self._scale, n_it, None, sub)
                 em = K.energy(xm, np.ascontiguousarray(prior), fd.points, self._cap_idx, self._cap_w, radii,
                               c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
                 g = -em + logp
