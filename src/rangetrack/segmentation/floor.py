@@ -72,6 +72,7 @@ def fit_floor_plane(
     min_camera_height_m: float = 0.2,
     min_inlier_fraction: float = 0.05,
     prior: Plane | None = None,
+    seed_mask: np.ndarray | None = None,
 ) -> Plane | None:
     """RANSAC (MSAC) fit of the floor: the near-horizontal plane below the camera that explains most points.
 
@@ -91,6 +92,10 @@ def fit_floor_plane(
         Below this fraction of inliers no floor is reported (the floor is not in view).
     prior : Plane or None
         The current floor, tried as one more hypothesis so a refit never makes it worse.
+    seed_mask : ndarray (N,) bool or None
+        The points hypotheses are drawn from (all when None); every hypothesis is scored on all
+        points. When the floor fills only the bottom rows of the image, three random points
+        rarely all lie on it: drawing from the bottom rows finds it.
 
     Returns
     -------
@@ -100,7 +105,10 @@ def fit_floor_plane(
     n_pts = len(pts)
     if n_pts < 50:
         return None
-    idx = rng.integers(0, n_pts, size=(iterations, 3))
+    pool = np.flatnonzero(seed_mask) if seed_mask is not None else np.arange(n_pts)
+    if len(pool) < 3:
+        pool = np.arange(n_pts)
+    idx = pool[rng.integers(0, len(pool), size=(iterations, 3))]
     normals, offsets, ok = _planes_from_triplets(pts[idx[:, 0]], pts[idx[:, 1]], pts[idx[:, 2]])
     ok &= -normals[:, 1] >= np.cos(np.radians(max_tilt_deg))
     ok &= offsets >= min_camera_height_m

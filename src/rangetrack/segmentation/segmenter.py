@@ -66,6 +66,8 @@ class SegmenterConfig:
     """RANSAC hypotheses per fit."""
     floor_sample_points: int = 4000
     """Points drawn from the frame for a floor fit."""
+    floor_seed_rows: float = 0.3
+    """Floor hypotheses are drawn from this lowest fraction of those points (by image row)."""
     jump_base_m: float = 0.06
     """Neighbouring pixels whose depths differ by this (plus the two terms below) are not connected."""
     jump_per_m: float = 0.02
@@ -195,12 +197,15 @@ class Segmenter:
         if len(idx) > cfg.floor_sample_points:
             idx = self._rng.choice(idx, cfg.floor_sample_points, replace=False)
         pts = self._rays.reshape(-1, 3)[idx] * z.reshape(-1)[idx, None]
+        rows = idx // self.shape[1]
         plane = fit_floor_plane(
             pts,
             self._rng,
             iterations=cfg.floor_iterations,
             inlier_m=cfg.floor_inlier_m,
             prior=self.floor,
+            # the floor is at the bottom of the image of a camera standing in the room
+            seed_mask=rows >= np.quantile(rows, 1.0 - cfg.floor_seed_rows) if len(rows) else None,
         )
         if plane is not None:
             self.floor = plane
