@@ -29,6 +29,20 @@ def test_recovers_tilted_floor_among_wall_and_clutter():
     assert np.degrees(np.arccos(np.clip(plane.normal @ up, -1, 1))) < 1.0
     assert abs(plane.offset - height) < 0.01
     np.testing.assert_allclose(np.linalg.norm(plane.normal), 1.0)
+    # the camera is at the floor's height above it; the floor's own points at about zero
+    np.testing.assert_allclose(plane.height_m(np.zeros(3)), plane.offset)
+    assert np.median(np.abs(plane.height_m(pts[: len(pts) - 1800]))) < 0.01
+
+
+def test_floor_in_the_bottom_rows_only_is_found_from_seeds():
+    # a floor of 8 % of the points: random triplets almost never all lie on it
+    rng = np.random.default_rng(7)
+    pts, up, height = _floor_scene(rng, n_floor=300, n_other=3400)
+    seeds = np.abs(pts @ up + height) < 0.02  # as the bottom rows of an image: mostly floor
+    seeds[rng.random(len(pts)) < 0.02] = True
+    plane = fit_floor_plane(pts, rng, iterations=32, min_inlier_fraction=0.03, seed_mask=seeds)
+    assert plane is not None
+    assert np.degrees(np.arccos(np.clip(plane.normal @ up, -1, 1))) < 2.0
 
 
 def test_no_floor_in_view_gives_none():
