@@ -1,6 +1,10 @@
 """Speed of the tracker: fps and per-stage milliseconds of ``full`` and ``aicp``, one thread.
 
 Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K]``
+       ``python benchmarks/bench_tracker.py [SET_DIR] --ablation [--split test]``
+
+``--ablation`` prints instead the accuracy of the 8 combinations of Z-surface, silhouette and
+jumps (the paper's Fig. 6) on every sequence of the split, whole.
 
 SET_DIR is a benchmark set of ``rangetrack synth --benchmark`` (its ``test/`` sequences are
 used; default ``out/bench``).  When it is absent, a few sequences are rendered with
@@ -73,13 +77,41 @@ def measure(seqs, cfg) -> tuple[float, dict]:
     return fps, fps_wall, stages
 
 
+def ablation(set_dir: str, split: str) -> None:
+    import itertools  # noqa: PLC0415
+
+    from rangetrack.evaluation.metrics import accuracy, joint_errors, mean_error  # noqa: PLC0415
+
+    files = sorted(glob.glob(os.path.join(set_dir, split, "*.npz")))
+    if not files:
+        raise SystemExit(f"no sequences in {os.path.join(set_dir, split)}")
+    seqs = [load_sequence_npz(f) for f in files]
+    names = [os.path.basename(f)[:-4] for f in files]
+    print(f"# {split}: {len(seqs)} sequences, {sum(map(len, seqs))} frames")
+    print("| zsurface | silhouette | jumps | accuracy | mean error m | " + " | ".join(names) + " |")
+    print("|---|---|---|---|---|" + "---|" * len(names))
+    for z, s, j in itertools.product((True, False), repeat=3):
+        cfg = TrackerConfig(zsurface=z, silhouette=s, jumps=j)
+        errs = [joint_errors(track_sequence(q, cfg).joints, q.joints) for q in seqs]
+        allerr = np.concatenate(errs)
+        mark = lambda b: "x" if b else "-"  # noqa: E731
+        print(f"| {mark(z)} | {mark(s)} | {mark(j)} | {accuracy(allerr):.3f} | {mean_error(allerr):.3f} | "
+              + " | ".join(f"{accuracy(e):.2f}" for e in errs) + " |", flush=True)
+    print("# all off = the articulated-ICP baseline (preset aicp)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("set_dir", nargs="?", default="out/bench")
     ap.add_argument("--frames", type=int, default=120, help="frames per sequence")
     ap.add_argument("--sequences", type=int, default=4, help="number of sequences")
+    ap.add_argument("--ablation", action="store_true", help="print the 8-way ablation of accuracy instead")
+    ap.add_argument("--split", default="test", help="split of the set for --ablation (default test)")
     args = ap.parse_args()
     cv2.setNumThreads(1)
+    if args.ablation:
+        ablation(args.set_dir, args.split)
+        return
     base = load_set(args.set_dir, args.sequences, args.frames)
     print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores at the start; "
           f"{sum(map(len, base))} frames per run")
