@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..body._kernels import segment_param, segment_segment_scalar
+from ..body._kernels import segment_segment_scalar
 
 
 @numba.njit(cache=True)
@@ -219,18 +219,6 @@ def project_links(x, links, target, eps, alpha):
         x[j, 1] -= f * d1
         x[j, 2] -= f * d2
     return moved
-
-
-@numba.njit(cache=True)
-def _point(x, c, t, cap_idx, cap_w, tmp_idx, tmp_coef, out):
-    n = point_coefs(c, t, cap_idx, cap_w, tmp_idx, tmp_coef)
-    out[0] = 0.0
-    out[1] = 0.0
-    out[2] = 0.0
-    for m in range(n):
-        for d in range(3):
-            out[d] += tmp_coef[m] * x[tmp_idx[m], d]
-    return n
 
 
 @numba.njit(cache=True)
