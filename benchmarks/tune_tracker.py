@@ -1,0 +1,76 @@
+"""Accuracy of one tracker configuration on the tuning split, per sequence and pooled.
+
+Usage: ``python benchmarks/tune_tracker.py [SET_DIR] [--split tune] [--preset full]
+[--set field=value ...] [--jobs 2]``
+
+Every sequence of ``SET_DIR/SPLIT`` is tracked whole with ``TrackerConfig.preset(PRESET)``
+changed by the ``--set`` fields (values parsed as Python literals), in ``--jobs`` processes at
+lowered priority.  Prints each sequence's accuracy (fraction of joints within 0.1 m), the mean
+of the sequences' accuracies and the pooled accuracy and mean error.  Tune on ``tune/`` only.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import ast  # noqa: E402
+import glob  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def _run(args: tuple[str, str, dict]) -> tuple[str, np.ndarray]:
+    path, preset, changes = args
+    os.nice(10)
+    from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
+    from rangetrack.io import load_sequence_npz  # noqa: PLC0415
+    from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
+
+    seq = load_sequence_npz(path)
+    cfg = TrackerConfig.preset(preset).with_(**changes)
+    return os.path.basename(path)[:-4], joint_errors(track_sequence(seq, cfg).joints, seq.joints)
+
+
+def _parse(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, _, value = item.partition("=")
+        try:
+            out[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            out[key] = value
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("set_dir", nargs="?", default="out/bench")
+    ap.add_argument("--split", default="tune")
+    ap.add_argument("--preset", default="full")
+    ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    from rangetrack.evaluation.metrics import accuracy, mean_error  # noqa: PLC0415
+
+    changes = _parse(args.set)
+    files = sorted(glob.glob(os.path.join(args.set_dir, args.split, "*.npz")))
+    if not files:
+        raise SystemExit(f"no sequences in {os.path.join(args.set_dir, args.split)}")
+    with ProcessPoolExecutor(args.jobs) as pool:
+        results = list(pool.map(_run, [(f, args.preset, changes) for f in files]))
+    accs = []
+    for name, err in results:
+        accs.append(accuracy(err))
+        print(f"{name:32s} {accs[-1]:.3f}")
+    allerr = np.concatenate([e for _, e in results])
+    print(f"# {args.split} {args.preset} {changes}: mean {np.mean(accs):.3f} pooled {accuracy(allerr):.3f} "
+          f"error {mean_error(allerr):.3f} m")
+
+
+if __name__ == "__main__":
+    main()
