@@ -19,23 +19,31 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+class _FramesDone(list):
+    """Receives each Pose from ``track_sequence`` and keeps only what a partial track needs: the
+    arrays are those ``track_sequence`` holds anyway (peak memory unchanged, measured), not the
+    Pose with its timings."""
+
+    def append(self, pose) -> None:
+        super().append((pose.joints, pose.scale, pose.proposal, pose.objective, pose.model_joints))
+
+
 def run(args) -> int:
     seq = open_sequence(args.sequence)
-    poses: list = []
+    done = _FramesDone()
     try:
-        track = track_sequence(seq, config_from_args(args), progress=not args.no_progress, poses=poses)
+        track = track_sequence(seq, config_from_args(args), progress=not args.no_progress, poses=done)
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM (see rangetrack.cli.main): keep the frames tracked so far. The write
         # is atomic, so a second interrupt during it leaves no file rather than a corrupt one.
-        n = len(poses)
+        n = len(done)
         if n == 0:
             print(f"rangetrack: interrupted before the first frame; wrote nothing to {args.output}", file=sys.stderr)
             return 130
-        partial = Track.from_frames([p.joints for p in poses], [p.scale for p in poses],
-                                    [p.proposal for p in poses], [p.objective for p in poses],
-                                    model_joints=[p.model_joints for p in poses])
-        write_track(partial, args.output, seq)
+        joints, scale, proposal, objective, model = zip(*done)
+        write_track(Track.from_frames(joints, scale, proposal, objective, model_joints=model), args.output, seq)
         print(f"rangetrack: interrupted after {n} frames; wrote {n} frames to {os.fspath(args.output)}", file=sys.stderr)
         return 130
+    done.clear()
     write_track(track, args.output, seq)
     return 0
