@@ -25,3 +25,11 @@ def test_bad_file_one_line_exit_2(tmp_path):
     lines = proc.stderr.strip().splitlines()
     assert lines == ["rangetrack: error: seq.npz: depth has dtype float32, expected uint16"]
     assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_track_refuses_unknown_output_format_before_reading(tmp_path, capsys):
+    # The sequence does not even exist: the output format is checked first.
+    status = main(["track", str(tmp_path / "missing.npz"), "-o", str(tmp_path / "out.xyz")])
+    assert status == 2
+    assert "out.xyz: unknown track format '.xyz'" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

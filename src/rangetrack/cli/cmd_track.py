@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 
-from ..io import Track, open_sequence, write_track
+from ..io import Track, open_sequence, track_writer, write_track
 from ..tracker import track_sequence
 from ._tracking import add_tracker_arguments, config_from_args
 
@@ -29,6 +29,7 @@ class _FramesDone(list):
 
 
 def run(args) -> int:
+    track_writer(args.output)  # refuse an unknown output format before tracking, not after
     seq = open_sequence(args.sequence)
     done = _FramesDone()
     try:

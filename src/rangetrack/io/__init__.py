@@ -26,6 +26,7 @@ __all__ = [
     "open_sequence",
     "save_sequence_npz",
     "save_track_npz",
+    "track_writer",
     "write_track",
 ]
 
@@ -71,12 +72,17 @@ def open_sequence(path: str | os.PathLike) -> Sequence:
     )
 
 
-def write_track(track: Track, path: str | os.PathLike, sequence: Sequence | None = None) -> None:
-    """Write a track with the writer its extension calls for (atomically)."""
+def track_writer(path: str | os.PathLike):
+    """The writer for a track file's extension; InputError if there is none (check before tracking)."""
     ext = os.path.splitext(os.fspath(path))[1].lower()
     if ext not in _WRITERS:
         raise InputError(path, f"unknown track format '{ext}', expected one of {', '.join(sorted(_WRITERS))}")
-    _WRITERS[ext](track, path, sequence)
+    return _WRITERS[ext]
+
+
+def write_track(track: Track, path: str | os.PathLike, sequence: Sequence | None = None) -> None:
+    """Write a track with the writer its extension calls for (atomically)."""
+    track_writer(path)(track, path, sequence)
 
 
 # Readers and writers of the other formats register themselves; last, as they use the registry.
