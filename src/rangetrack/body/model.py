@@ -449,7 +449,16 @@ def reset_pose(model: BodyModel, centroid: np.ndarray, scale: float, orientation
     -------
     ndarray (J, 3), model joints, camera frame, metres
     """
-    j = model.ref_joints @ RESET_ROTATIONS[orientation].T * scale
+    j = model.ref_joints.copy()
+    if orientation:
+        # upside down the person stands on the hands: the arms reach past the head (the
+        # shoulder-to-elbow and elbow-to-hand offsets mirrored vertically in the body frame)
+        for side in ("left", "right"):
+            s, e, h = JI[f"{side}_shoulder"], JI[f"{side}_elbow"], JI[f"{side}_hand"]
+            e_new = j[s] + (j[e] - j[s]) * np.array([1.0, -1.0, 1.0])
+            j[h] = e_new + (j[h] - j[e]) * np.array([1.0, -1.0, 1.0])
+            j[e] = e_new
+    j = j @ RESET_ROTATIONS[orientation].T * scale
     pa, pb = model.endpoints(j)
     t = model.samples_t[:, None]
     pts = (1.0 - t) * pa[model.samples_cap] + t * pb[model.samples_cap]

@@ -48,12 +48,16 @@ class TrackerConfig:
     ``outlier_distance_z2 * z^2``."""
     outlier_distance_z2: float = 0.0
     """Depth-dependent part of the outlier distance (1/metre): range noise grows as z^2."""
-    jump_probability: float = 0.02
-    """P(m > 0), spread uniformly over the library; P(0) = 1 - jump_probability."""
+    jump_probability: float = 0.002
+    """P(m > 0), spread uniformly over the library; P(0) = 1 - jump_probability (tuning set,
+    with the settings below: 0.02 -> 0.828 mean accuracy, 0.002 -> 0.828 with fewer false arm
+    jumps on the walk, 0.0005 -> 0.820)."""
 
-    reset_orientations: int = 1
+    reset_orientations: int = 2
     """How many orientations the reset proposal cycles through: 1 = upright only; 2 adds upside
-    down with the back to the camera (a handstand); 3 adds upside down facing it (a cartwheel)."""
+    down with the back to the camera (a handstand); 3 adds upside down facing it (a cartwheel).
+    Tuning set (upside-down resets with the arms past the head): 1 -> 0.808, 2 -> 0.816,
+    3 -> 0.788 mean accuracy."""
 
     # --- optimisation, section 4.1 ---
     iterations: int = 10
@@ -61,9 +65,10 @@ class TrackerConfig:
     proposal_iterations: int = 5
     """Iterations for the scheduled jump proposal (started from the m = 0 result with the jump
     applied)."""
-    reset_iterations: int = 20
+    reset_iterations: int = 30
     """Iterations for the reset proposal (m = 7), which starts far from the current pose (it is
-    scheduled one frame in seven; tuning set: 5 -> 0.790, 20 -> 0.822, 40 -> 0.823)."""
+    scheduled one frame in seven; tuning set with 2 reset orientations: 20 -> 0.816,
+    30 -> 0.828, 40 -> 0.817 mean accuracy)."""
     proposal_point_stride: int = 2
     """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40
