@@ -54,10 +54,11 @@ class TrackerConfig:
     jumps on the walk, 0.0005 -> 0.820)."""
 
     reset_orientations: int = 2
-    """How many orientations the reset proposal cycles through: 1 = upright only; 2 adds upside
-    down with the back to the camera (a handstand); 3 adds upside down facing it (a cartwheel).
-    Tuning set (upside-down resets with the arms past the head): 1 -> 0.808, 2 -> 0.816,
-    3 -> 0.788 mean accuracy."""
+    """In how many orientations the reset proposal is tried (each one a candidate, every time
+    the reset is scheduled): 1 = upright only; 2 adds upside down with the back to the camera
+    (a handstand); 3 adds upside down facing it (a cartwheel).  Tuning set (upside-down resets
+    with the arms past the head, 20 reset iterations): 1 -> 0.809, 2 -> 0.837, 3 -> 0.822 mean
+    accuracy; cycling through 2 orientations, one per reset, instead: 0.828."""
 
     # --- optimisation, section 4.1 ---
     iterations: int = 10
@@ -65,10 +66,10 @@ class TrackerConfig:
     proposal_iterations: int = 5
     """Iterations for the scheduled jump proposal (started from the m = 0 result with the jump
     applied)."""
-    reset_iterations: int = 30
+    reset_iterations: int = 20
     """Iterations for the reset proposal (m = 7), which starts far from the current pose (it is
-    scheduled one frame in seven; tuning set with 2 reset orientations: 20 -> 0.816,
-    30 -> 0.828, 40 -> 0.817 mean accuracy)."""
+    scheduled one frame in seven; tuning set with 2 reset orientations: 12 -> 0.831,
+    20 -> 0.837, 25 -> 0.827 mean accuracy)."""
     proposal_point_stride: int = 2
     """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40

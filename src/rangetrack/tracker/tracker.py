@@ -22,7 +22,7 @@ from .preprocess import FrameData, preprocess
 
 #: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
 #: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data (upright
-#: or upside down, in turn: :data:`rangetrack.body.model.RESET_ROTATIONS`).
+#: or upside down, each orientation a candidate: :data:`rangetrack.body.model.RESET_ROTATIONS`).
 N_PROPOSALS = 7
 #: Proposal number of a body-part detection update.
 DETECTION_PROPOSAL = 8
@@ -251,13 +251,9 @@ class Tracker:
             x[:, 1] += top_y - model_top
         return x
 
-    def _jump(self, m: int, x: np.ndarray, fd: FrameData, scale: float) -> np.ndarray:
-        if m <= 6:
-            side = "left" if m <= 3 else "right"
-            return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
-        # the reset's orientation cycles through upright and the two upside-down ones
-        orientation = (self._frame // N_PROPOSALS) % min(self.config.reset_orientations, len(RESET_ROTATIONS))
-        return self._reset_on(fd, scale, orientation)
+    def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
+        side = "left" if m <= 3 else "right"
+        return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
 
     @staticmethod
     def _apply_detections(x: np.ndarray, det: np.ndarray) -> np.ndarray:
@@ -356,15 +352,18 @@ class Tracker:
             candidates = []
             if c.jumps:
                 m = 1 + (self._frame % N_PROPOSALS)
-                start = self._jump(m, x, fd, self._scale)
                 if m < N_PROPOSALS:
+                    start = self._arm_jump(m, x, self._scale)
                     # x_m: the same arm configuration applied to the previous frame's pose
                     prior = prev.copy()
                     for j in _ARM_JOINTS[m]:
                         prior[j] = start[j] - start[_SHOULDER[m]] + prev[_SHOULDER[m]]
+                    candidates.append((m, start, prior, self._logpm))
                 else:
-                    prior = start
-                candidates.append((m, start, prior, self._logpm))
+                    # the reset, in each orientation (upright and upside down): one candidate each
+                    for orientation in range(min(c.reset_orientations, len(RESET_ROTATIONS))):
+                        start = self._reset_on(fd, self._scale, orientation)
+                        candidates.append((m, start, start, self._logpm))
             if detections is not None:
                 det = _as_detections(detections)
                 if det.size:
