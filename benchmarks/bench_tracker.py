@@ -70,9 +70,14 @@ def measure(seqs, cfg) -> tuple[float, dict]:
         n += len(s)
     fps_wall = n / (time.perf_counter() - t0)
     fps = n / (time.thread_time() - c0)
+    # the instrumented path calls the single-stage kernels: compile them before timing too
+    timed = cfg.with_(timing=True)
+    warm = Tracker(timed, seqs[0].intrinsics)
+    warm.step(first.depth_mm, first.mask)
+    warm.step(first.depth_mm, first.mask)
     poses = []
     for s in seqs:
-        track_sequence(s, cfg.with_(timing=True), poses=poses)
+        track_sequence(s, timed, poses=poses)
     stages = {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
     return fps, fps_wall, stages
 
