@@ -71,3 +71,17 @@ def test_presets():
         TrackerConfig.preset("nope")
     with pytest.raises(ValueError):
         TrackerConfig().with_(bogus=1)
+
+
+def test_a_wrong_detection_does_not_spoil_a_right_one():
+    seq = arm_motion_sequence(frames=2)
+    trackers = [Tracker(TrackerConfig(jumps=False), seq.intrinsics) for _ in range(2)]
+    for tr in trackers:
+        tr.step(seq.depth_mm[0], seq.mask[0])
+    good = np.array([[8, *seq.joints[1, 8], 1.0]])
+    wrong = np.array([[7, 5.0, 5.0, 9.0, 1.0]])
+    p_good = trackers[0].step(seq.depth_mm[1], seq.mask[1], detections=good)
+    p_mixed = trackers[1].step(seq.depth_mm[1], seq.mask[1], detections=np.vstack([good, wrong]))
+    # the right detection alone is among the mixed set's proposals: its objective is reachable
+    assert p_mixed.objective >= p_good.objective - 1e-9
+    assert np.allclose(p_mixed.joints, p_good.joints)

@@ -307,9 +307,10 @@ class Tracker:
         mask : ndarray (H, W) bool, True on the person
         detections : array-like (n, 5) or None
             Body-part detections, rows (joint index, x, y, z, confidence), camera frame,
-            metres.  They move the detected joints (and the joints below them in the chain) and
-            are evaluated as one more proposal with log P(m) = log(jump_probability * mean
-            confidence); the objective accepts or rejects them.
+            metres.  Each detection moves its joint (and the joints below it in the chain) and
+            is evaluated as a proposal of its own, and all of them together as one more, with
+            log P(m) = log(jump_probability * mean confidence); the objective accepts or rejects
+            each.
 
         Returns
         -------
@@ -366,10 +367,15 @@ class Tracker:
                         candidates.append((m, start, start, self._logpm))
             if detections is not None:
                 det = _as_detections(detections)
-                if det.size:
-                    conf = float(np.clip(det[:, 4].mean(), 1e-6, 1.0))
-                    candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, det),
-                                       self._apply_detections(prev, det), math.log(c.jump_probability * conf)))
+                # each detection is its own partial pose update (one wrong detection must not spoil
+                # the right ones), and all of them together is one more
+                groups = [det[k:k + 1] for k in range(len(det))]
+                if len(det) > 1:
+                    groups.append(det)
+                for g in groups:
+                    conf = float(np.clip(g[:, 4].mean(), 1e-6, 1.0))
+                    candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, g),
+                                       self._apply_detections(prev, g), math.log(c.jump_probability * conf)))
             # proposals are optimised on every other point (half the cost), then scored on all
             sub = fd.points[:: c.proposal_point_stride]
             radii = self.body.cap_r * self._scale
