@@ -263,11 +263,10 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
         f"On the hardest sequence, `{det['sequence']}` ({det['why']}). Detections are sampled from the "
         "ground-truth joints: each joint of each frame is detected with probability *recall*; a detection "
         "is correct with probability *precision*, otherwise it lies at the true position of another, "
-        "randomly chosen joint of that frame. The detections of a frame are one extra jump proposal "
-        f"that the objective accepts or rejects. Seed {det['seed']}; recall 0 is the tracker without "
-        "detections. The tracker takes all detections of a frame together as one partial-pose update "
-        "(`Tracker.step(..., detections=...)`), so a single wrong detection can spoil a frame's proposal; "
-        "a tracker weighing each detection as a proposal of its own would filter wrong ones better.",
+        "randomly chosen joint of that frame. Each detection of a frame is a jump proposal of its own "
+        "(a partial-pose update of its joint and the joints below it), and all of them together one more "
+        f"(`Tracker.step(..., detections=...)`); the objective accepts or rejects each. Seed {det['seed']}; "
+        "recall 0 is the tracker without detections.",
         "",
         "![detector study](fig5_detectors.png)",
         "",
