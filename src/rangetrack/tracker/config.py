@@ -110,7 +110,7 @@ class TrackerConfig:
     foreground masks are uncertain by a pixel or two at their boundary."""
 
     # --- scale h ---
-    scale_min: float = 0.7
+    scale_min: float = 0.5
     """Lower bound of the body scale h (reference height 1.70 m)."""
     scale_max: float = 1.25
     """Upper bound of the body scale h."""
