@@ -28,7 +28,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rangetrack.io import ArraySequence, load_sequence_npz  # noqa: E402
-from rangetrack.tracker import STAGES, Tracker, TrackerConfig, track_sequence  # noqa: E402
+from rangetrack.tracker import STAGES, TrackerConfig, track_sequence, warm_up  # noqa: E402
 
 RESOLUTIONS = ((320, 240), (160, 120), (640, 480))
 
@@ -60,9 +60,7 @@ def load_set(path: str, count: int, frames: int) -> list[ArraySequence]:
 
 def measure(seqs, cfg) -> tuple[float, dict]:
     first = seqs[0].frame(0)
-    warm = Tracker(cfg, seqs[0].intrinsics)
-    warm.step(first.depth_mm, first.mask)
-    warm.step(first.depth_mm, first.mask)
+    warm_up(cfg, seqs[0].intrinsics, first.depth_mm, first.mask)
     n = 0
     t0, c0 = time.perf_counter(), time.thread_time()
     for s in seqs:
@@ -70,14 +68,9 @@ def measure(seqs, cfg) -> tuple[float, dict]:
         n += len(s)
     fps_wall = n / (time.perf_counter() - t0)
     fps = n / (time.thread_time() - c0)
-    # the instrumented path calls the single-stage kernels: compile them before timing too
-    timed = cfg.with_(timing=True)
-    warm = Tracker(timed, seqs[0].intrinsics)
-    warm.step(first.depth_mm, first.mask)
-    warm.step(first.depth_mm, first.mask)
     poses = []
     for s in seqs:
-        track_sequence(s, timed, poses=poses)
+        track_sequence(s, cfg.with_(timing=True), poses=poses)
     stages = {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
     return fps, fps_wall, stages
 

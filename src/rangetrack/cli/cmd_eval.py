@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io import collect, open_sequence
-from ..tracker import STAGES, Tracker, track_sequence
+from ..tracker import STAGES, track_sequence, warm_up
 from ._tracking import add_tracker_arguments, config_from_args, variant_label
 
 
@@ -44,10 +44,8 @@ def evaluate_sequence(seq, cfg, progress: bool = False, poses: list | None = Non
     single_thread()
     first = seq.frame(0)
     mask0 = first.mask if first.mask is not None else np.zeros(first.depth_mm.shape, bool)
-    # warm-up: compile (or load the cached) kernels on the first frame, on a throwaway tracker
-    warm = Tracker(cfg, seq.intrinsics)
-    warm.step(first.depth_mm, mask0)
-    warm.step(first.depth_mm, mask0)
+    # compile (or load the cached) kernels of the timed and the instrumented pass first
+    warm_up(cfg, seq.intrinsics, first.depth_mm, mask0)
     t0 = thread_time()
     track = track_sequence(seq, cfg, progress=progress)
     elapsed = thread_time() - t0

@@ -28,7 +28,7 @@ from ..camera import Intrinsics
 from ..errors import InputError
 from ..io import ArraySequence, atomic_path, load_sequence_npz
 from ..joints import JOINT_NAMES
-from ..tracker import STAGES, Tracker, TrackerConfig
+from ..tracker import STAGES, Tracker, TrackerConfig, warm_up
 from . import metrics
 from .metrics import THRESHOLD_M
 from .jobs import DetectorSpec, Job, run_jobs
@@ -249,8 +249,7 @@ def _time_track(seq: ArraySequence, config: TrackerConfig, repeats: int = 1) -> 
 
 def _warm_up(seq: ArraySequence, config: TrackerConfig) -> None:
     # Compiled kernels load from numba's cache on first call: keep that out of the timings.
-    _time_track(seq.subsequence(0, min(len(seq), 5)), config)
-    _time_track(seq.subsequence(0, min(len(seq), 5)), replace(config, timing=True))
+    warm_up(config, seq.intrinsics, seq.depth_mm[0], seq.mask[0])
 
 
 class _OneThread:

@@ -396,6 +396,23 @@ class Tracker:
         return Pose(best_x[:N_JOINTS].copy(), best_x.copy(), self._scale, best_m, float(best_g), False, timings)
 
 
+def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray, mask: np.ndarray) -> None:
+    """Compile (or load from numba's cache) every kernel both paths of the tracker call: the
+    fused loop and, with ``config.timing``, the stage-by-stage one; for keeping JIT time out of
+    measurements.
+
+    Parameters
+    ----------
+    config : TrackerConfig, the configuration to be timed
+    intrinsics : Intrinsics
+    depth_mm : ndarray (H, W) uint16, a frame of the data; mask : ndarray (H, W) bool
+    """
+    for cfg in (config, config.with_(timing=True)):
+        tracker = Tracker(cfg, intrinsics)
+        tracker.step(depth_mm, mask)  # acquisition
+        tracker.step(depth_mm, mask)  # tracking, with proposals
+
+
 def _segmenter_for(sequence: Sequence):
     try:
         from ..segmentation import Segmenter  # noqa: PLC0415 - optional, built by another part
