@@ -85,7 +85,7 @@ def make_sequence(
     rng = np.random.default_rng(seed)
     subject = Subject.random(rng)
     if bvh is not None or motion not in PROCEDURAL:
-        points = _face_forward(motion_points(motion, bvh, 10**7, fps, rng, subject.height))
+        points = _face_forward(motion_points(motion, bvh, None, fps, rng, subject.height))
         points = _last_approach(points, max_approach_m)[: int(frames)]
     else:
         points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)

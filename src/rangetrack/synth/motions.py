@@ -282,9 +282,12 @@ def bvh_points(path: str | os.PathLike, fps: float = 30.0) -> np.ndarray:
 
 
 def motion_points(
-    name: str | None, bvh: str | os.PathLike | None, frames: int, fps: float, rng: np.random.Generator, height: float
+    name: str | None, bvh: str | os.PathLike | None, frames: int | None, fps: float, rng: np.random.Generator,
+    height: float,
 ) -> np.ndarray:
     """Body points of a named motion or a BVH file, scaled to ``height``.
+
+    ``frames`` None (motion capture only) keeps the whole clip.
 
     Returns
     -------
