@@ -42,11 +42,3 @@ BONES: tuple[tuple[int, int], ...] = tuple(
         ("right_knee", "right_foot"),
     )
 )
-
-#: Index of each joint's left/right mirror (itself for the centre line).
-MIRROR: tuple[int, ...] = tuple(
-    JOINT_INDEX[
-        n.replace("left_", "@").replace("right_", "left_").replace("@", "right_")
-    ]
-    for n in JOINT_NAMES
-)
