@@ -119,7 +119,8 @@ def test_motion_list_and_benchmark_composition():
     assert len(BENCHMARK) >= 12
     assert set(PROCEDURAL) <= {b.motion for b in BENCHMARK}
     assert {"cmu_131_01", "cmu_131_02", "cmu_131_03"} <= {b.motion for b in BENCHMARK}
-    assert 1 <= sum(b.sensor == "tof" for b in BENCHMARK) <= 2
+    for split in ("tune", "test"):
+        assert sum(b.sensor == "tof" for b in BENCHMARK if b.split == split) >= 1
     for split in ("tune", "test"):
         motions = [b.motion for b in BENCHMARK if b.split == split]
         hard = [m for m in motions if m in PROCEDURAL and PROCEDURAL[m].difficulty == "hard"]

@@ -2,7 +2,8 @@
 
 The tracker is tuned on ``tune/`` only; ``test/`` is for reporting. Each half mixes easy motions
 (motion capture walks, waving) with hard ones (fast, inverted, self-occluding), every procedural
-motion appears at least once, and each half holds one time-of-flight sequence.
+motion appears at least once, and each half holds a time-of-flight sequence.  ``tune/`` has more sequences than ``test/``
+(more subjects and seeds of its motions), so that tuning sees the spread of the results.
 """
 
 from __future__ import annotations
@@ -45,6 +46,16 @@ BENCHMARK: tuple[BenchmarkItem, ...] = (
     BenchmarkItem("tune", "hand_stand", 1005),
     BenchmarkItem("tune", "tennis_swing", 1006),
     BenchmarkItem("tune", "kick", 1007, sensor="tof", resolution=(176, 144)),
+    # more subjects, seeds and sensors of the tuning motions: with 7 sequences, one sequence's
+    # chaotic +-0.1 swing between near-identical configurations decided what was "better"
+    BenchmarkItem("tune", "cmu_131_01", 1011),
+    BenchmarkItem("tune", "arms_cross", 1012),
+    BenchmarkItem("tune", "turn_sideways", 1013),
+    BenchmarkItem("tune", "hand_stand", 1014, sensor="tof", resolution=(176, 144)),
+    BenchmarkItem("tune", "tennis_swing", 1015),
+    BenchmarkItem("tune", "kick", 1016),
+    BenchmarkItem("tune", "wave", 1017, resolution=(640, 480)),
+    BenchmarkItem("tune", "arms_cross", 1018, sensor="tof", resolution=(176, 144)),
     BenchmarkItem("test", "cmu_131_02", 2001),
     BenchmarkItem("test", "cmu_131_03", 2002),
     BenchmarkItem("test", "wave", 2003),
