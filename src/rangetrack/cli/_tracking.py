@@ -7,7 +7,8 @@ from ..tracker import TrackerConfig
 SWITCHES = (
     ("zsurface", "Z-surface (free-space) constraint"),
     ("silhouette", "silhouette constraint"),
-    ("jumps", "jump proposals"),
+    ("jumps", "jump proposals (the library's and the limb proposals)"),
+    ("limb_proposals", "data-driven limb proposals (the library's jumps stay on)"),
     ("self_collision", "self-collision constraint"),
 )
 

@@ -25,6 +25,10 @@ class TrackerConfig:
     """Jump proposals: evaluate one partial pose from the library each frame besides m = 0."""
     self_collision: bool = True
     """Capsules sharing no joint may not intersect."""
+    limb_proposals: bool = True
+    """With ``jumps``: also a data-driven jump proposal (beyond the paper's library): each frame,
+    the limb nearest to the largest cluster of unexplained points is bent to reach into it
+    (:mod:`rangetrack.tracker.unexplained`), kept if the objective improves."""
 
     # --- data ---
     max_points: int = 400
@@ -59,6 +63,15 @@ class TrackerConfig:
     (a handstand); 3 adds upside down facing it (a cartwheel).  Tuning set (upside-down resets
     with the arms past the head, 20 reset iterations): 1 -> 0.809, 2 -> 0.837, 3 -> 0.822 mean
     accuracy; cycling through 2 orientations, one per reset, instead: 0.828."""
+
+    unexplained_distance: float = 0.08
+    """A point farther than this outside every capsule surface is unexplained (metres), for the
+    limb proposal (tuning set, 15 sequences: 0.05 -> 0.844, 0.08 -> 0.856, 0.10 -> 0.840 mean
+    accuracy; without limb proposals 0.817)."""
+    unexplained_link: float = 0.06
+    """Unexplained points closer than this belong to one cluster (metres)."""
+    unexplained_min_points: int = 8
+    """Clusters of fewer unexplained points than this propose nothing."""
 
     # --- optimisation, section 4.1 ---
     iterations: int = 10

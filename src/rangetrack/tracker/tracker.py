@@ -19,6 +19,7 @@ from ..joints import JOINT_INDEX, N_JOINTS
 from . import _kernels as K
 from .config import TrackerConfig
 from .preprocess import FrameData, preprocess
+from .unexplained import limb_to_cluster, unexplained_cluster
 
 #: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
 #: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data (upright
@@ -26,6 +27,8 @@ from .preprocess import FrameData, preprocess
 N_PROPOSALS = 7
 #: Proposal number of a body-part detection update.
 DETECTION_PROPOSAL = 8
+#: Proposal number of the data-driven limb proposal (:mod:`rangetrack.tracker.unexplained`).
+LIMB_PROPOSAL = 9
 
 #: The joints an arm proposal moves, and its shoulder, by proposal number.
 _ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
@@ -57,7 +60,8 @@ class Pose:
     model_joints : ndarray (J, 3) float64, the full internal state
         (:data:`rangetrack.body.MODEL_JOINT_NAMES`: the canonical joints and the toe tips)
     scale : float, the body scale h
-    proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections)
+    proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections,
+        9 the data-driven limb proposal)
     objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
     lost : bool, no foreground: the pose was held from the previous frame
     timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
@@ -351,6 +355,16 @@ class Tracker:
             best_x, best_g, best_m = x, -e + self._logp0, 0
             tp = perf_counter()
             candidates = []
+            if c.jumps and c.limb_proposals:
+                n = len(fd.points)
+                cluster = unexplained_cluster(fd.points, self._work[2][:n], self._work[4][:n],
+                                              c.unexplained_distance, c.unexplained_link, c.unexplained_min_points)
+                if cluster is not None:
+                    start, moved = limb_to_cluster(x, cluster)
+                    prior = prev.copy()
+                    for j in moved:
+                        prior[j] = start[j]
+                    candidates.append((LIMB_PROPOSAL, start, prior, self._logpm))
             if c.jumps:
                 m = 1 + (self._frame % N_PROPOSALS)
                 if m < N_PROPOSALS:

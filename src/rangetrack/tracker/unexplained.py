@@ -1,0 +1,117 @@
+"""Data-driven jump proposals: move a limb onto the largest cluster of unexplained points.
+
+The paper's library of partial poses is fixed; a limb that lags its data by more than the
+outlier distance (a leg swinging towards the camera, an arm crossing in front of the body) gets
+no pull from its points, which the correspondence step drops as outliers.  This proposal takes
+those points, the largest connected cluster of them, and bends the limb nearest to it (two-bone
+inverse kinematics, the current bending plane kept) so that its end reaches the cluster's point
+farthest from the limb's root.  Like every proposal it is optimised and kept only if its
+objective G is better.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..body.model import JI
+
+#: Limbs as (root, middle, end) model-joint indices, and the joints that follow the end.
+LIMBS: tuple[tuple[tuple[int, int, int], tuple[int, ...]], ...] = tuple(
+    ((JI[f"{side}_{a}"], JI[f"{side}_{b}"], JI[f"{side}_{c}"]), extra)
+    for side in ("left", "right")
+    for (a, b, c), extra in (
+        (("shoulder", "elbow", "hand"), ()),
+        (("hip", "knee", "foot"), (JI[f"{side}_toe"],)),
+    )
+)
+
+
+def unexplained_cluster(points: np.ndarray, corr_cap: np.ndarray, corr_sdf: np.ndarray, distance: float,
+                        link_m: float, min_points: int) -> np.ndarray | None:
+    """The largest connected cluster of points the pose does not explain.
+
+    Parameters
+    ----------
+    points : ndarray (N, 3), camera frame, metres
+    corr_cap, corr_sdf : ndarray (N,), the correspondences of the pose (-1 = outlier) and the
+        points' signed distances to the capsule surfaces (metres)
+    distance : float, a point farther than this outside every surface is unexplained (metres)
+    link_m : float, points closer than this are connected (metres)
+    min_points : int, smaller clusters are ignored
+
+    Returns
+    -------
+    ndarray (M, 3) or None
+    """
+    bad = (corr_cap < 0) | (corr_sdf > distance)
+    if int(bad.sum()) < min_points:
+        return None
+    p = points[bad]
+    pairs = cKDTree(p).query_pairs(link_m, output_type="ndarray")
+    n = len(p)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    counts = np.bincount(labels)
+    best = int(counts.argmax())
+    if counts[best] < min_points:
+        return None
+    return p[labels == best]
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = b - a
+    t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * d), axis=1)
+
+
+def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.0) -> tuple[np.ndarray, tuple]:
+    """Bend the limb nearest to ``cluster`` so that it reaches into it.
+
+    Parameters
+    ----------
+    x : ndarray (J, 3), model joints, camera frame, metres
+    cluster : ndarray (M, 3), unexplained points
+    reach_factor : float, the limb reaches this fraction of its two links' summed lengths
+
+    Returns
+    -------
+    start : ndarray (J, 3), the pose with the limb moved
+    joints : tuple of int, the moved joints (middle, end and the end's followers)
+    """
+    centre = cluster.mean(axis=0)
+    best, best_d = 0, np.inf
+    for k, ((r, m, e), _) in enumerate(LIMBS):
+        d = min(_segment_distance(centre[None], x[r], x[m])[0], _segment_distance(centre[None], x[m], x[e])[0])
+        if d < best_d:
+            best, best_d = k, d
+    (r, m, e), extra = LIMBS[best]
+    root = x[r]
+    l1 = float(np.linalg.norm(x[m] - root))
+    l2 = float(np.linalg.norm(x[e] - x[m]))
+    reach = reach_factor * (l1 + l2)
+    dist = np.linalg.norm(cluster - root, axis=1)
+    ok = dist <= reach
+    target = cluster[ok][dist[ok].argmax()] if ok.any() else root + (centre - root) * (reach / max(np.linalg.norm(centre - root), 1e-9))
+    # the end joint sits inside the limb, behind the surface the points lie on
+    ray = target / max(float(np.linalg.norm(target)), 1e-9)
+    target = target + 0.03 * ray
+    u = target - root
+    d = float(np.linalg.norm(u))
+    d = min(max(d, abs(l1 - l2) + 1e-3, 1e-3), l1 + l2 - 1e-3)
+    u = u / max(float(np.linalg.norm(u)), 1e-9)
+    # bending plane: the current middle joint's offset from the root-end line
+    bend = (x[m] - root) - ((x[m] - root) @ u) * u
+    if np.linalg.norm(bend) < 1e-6:
+        bend = np.cross(u, [1.0, 0.0, 0.0])
+    bend /= np.linalg.norm(bend)
+    a = (l1 * l1 - l2 * l2 + d * d) / (2 * d)
+    h = np.sqrt(max(l1 * l1 - a * a, 0.0))
+    out = x.copy()
+    out[m] = root + a * u + h * bend
+    out[e] = root + d * u
+    for j in extra:
+        out[j] = x[j] + (out[e] - x[e])
+    return out, (m, e) + tuple(extra)
