@@ -255,6 +255,15 @@ class Tracker:
             x[:, 1] += top_y - model_top
         return x
 
+    def _limb_candidate(self, x: np.ndarray, fd: FrameData) -> tuple[np.ndarray, tuple] | None:
+        """The limb proposal for pose ``x`` (its correspondences must be the last computed, on all
+        of ``fd.points``), or None when every cluster of unexplained points is small."""
+        c = self.config
+        n = len(fd.points)
+        cluster = unexplained_cluster(fd.points, self._work[2][:n], self._work[4][:n], c.unexplained_distance,
+                                      c.unexplained_link, c.unexplained_min_points)
+        return None if cluster is None else limb_to_cluster(x, cluster)
+
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
         return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
@@ -356,11 +365,9 @@ class Tracker:
             tp = perf_counter()
             candidates = []
             if c.jumps and c.limb_proposals:
-                n = len(fd.points)
-                cluster = unexplained_cluster(fd.points, self._work[2][:n], self._work[4][:n],
-                                              c.unexplained_distance, c.unexplained_link, c.unexplained_min_points)
-                if cluster is not None:
-                    start, moved = limb_to_cluster(x, cluster)
+                cand = self._limb_candidate(x, fd)
+                if cand is not None:
+                    start, moved = cand
                     prior = prev.copy()
                     for j in moved:
                         prior[j] = start[j]
