@@ -72,6 +72,8 @@ class TrackerConfig:
     """Unexplained points closer than this belong to one cluster (metres)."""
     unexplained_min_points: int = 8
     """Clusters of fewer unexplained points than this propose nothing."""
+    limb_candidates: int = 1
+    """How many limbs, nearest to the cluster first, are each bent into it as a proposal."""
 
     # --- optimisation, section 4.1 ---
     iterations: int = 10

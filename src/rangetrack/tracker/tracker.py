@@ -19,7 +19,7 @@ from ..joints import JOINT_INDEX, N_JOINTS
 from . import _kernels as K
 from .config import TrackerConfig
 from .preprocess import FrameData, preprocess
-from .unexplained import limb_to_cluster, unexplained_cluster
+from .unexplained import limb_to_cluster, limbs_by_distance, unexplained_cluster
 
 #: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
 #: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data (upright
@@ -255,14 +255,17 @@ class Tracker:
             x[:, 1] += top_y - model_top
         return x
 
-    def _limb_candidate(self, x: np.ndarray, fd: FrameData) -> tuple[np.ndarray, tuple] | None:
-        """The limb proposal for pose ``x`` (its correspondences must be the last computed, on all
-        of ``fd.points``), or None when every cluster of unexplained points is small."""
+    def _limb_candidates(self, x: np.ndarray, fd: FrameData) -> list[tuple[np.ndarray, tuple]]:
+        """The limb proposals for pose ``x`` (its correspondences must be the last computed, on
+        all of ``fd.points``): the ``limb_candidates`` limbs nearest to the largest cluster of
+        unexplained points, each bent into it; none when every cluster is small."""
         c = self.config
         n = len(fd.points)
         cluster = unexplained_cluster(fd.points, self._work[2][:n], self._work[4][:n], c.unexplained_distance,
                                       c.unexplained_link, c.unexplained_min_points)
-        return None if cluster is None else limb_to_cluster(x, cluster)
+        if cluster is None:
+            return []
+        return [limb_to_cluster(x, cluster, limb=k) for k in limbs_by_distance(x, cluster)[: c.limb_candidates]]
 
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
@@ -365,9 +368,7 @@ class Tracker:
             tp = perf_counter()
             candidates = []
             if c.jumps and c.limb_proposals:
-                cand = self._limb_candidate(x, fd)
-                if cand is not None:
-                    start, moved = cand
+                for start, moved in self._limb_candidates(x, fd):
                     prior = prev.copy()
                     for j in moved:
                         prior[j] = start[j]

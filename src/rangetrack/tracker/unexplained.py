@@ -67,14 +67,24 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
     return np.linalg.norm(p - (a + t[:, None] * d), axis=1)
 
 
-def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.0) -> tuple[np.ndarray, tuple]:
-    """Bend the limb nearest to ``cluster`` so that it reaches into it.
+def limbs_by_distance(x: np.ndarray, cluster: np.ndarray) -> list[int]:
+    """Indices into :data:`LIMBS`, nearest limb to the cluster's centre first."""
+    centre = cluster.mean(axis=0)[None]
+    d = [min(_segment_distance(centre, x[r], x[m])[0], _segment_distance(centre, x[m], x[e])[0])
+         for (r, m, e), _ in LIMBS]
+    return [int(k) for k in np.argsort(d, kind="stable")]
+
+
+def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.0,
+                    limb: int | None = None) -> tuple[np.ndarray, tuple]:
+    """Bend the limb nearest to ``cluster`` (or limb number ``limb``) so that it reaches into it.
 
     Parameters
     ----------
     x : ndarray (J, 3), model joints, camera frame, metres
     cluster : ndarray (M, 3), unexplained points
     reach_factor : float, the limb reaches this fraction of its two links' summed lengths
+    limb : int or None, index into :data:`LIMBS`; None: the limb nearest to the cluster's centre
 
     Returns
     -------
@@ -82,12 +92,7 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.
     joints : tuple of int, the moved joints (middle, end and the end's followers)
     """
     centre = cluster.mean(axis=0)
-    best, best_d = 0, np.inf
-    for k, ((r, m, e), _) in enumerate(LIMBS):
-        d = min(_segment_distance(centre[None], x[r], x[m])[0], _segment_distance(centre[None], x[m], x[e])[0])
-        if d < best_d:
-            best, best_d = k, d
-    (r, m, e), extra = LIMBS[best]
+    (r, m, e), extra = LIMBS[limbs_by_distance(x, cluster)[0] if limb is None else limb]
     root = x[r]
     l1 = float(np.linalg.norm(x[m] - root))
     l2 = float(np.linalg.norm(x[e] - x[m]))
