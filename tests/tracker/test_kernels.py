@@ -225,3 +225,21 @@ def test_nearest_inside_labels_match_scipy():
     assert np.abs(d_cv - d_sp).max() < 0.5
     labels, table = nearest_inside(np.zeros((5, 5), np.uint8))
     assert (table[labels] == -1).all()
+
+
+def test_nearest_inside_on_the_bounding_box_only():
+    m = np.zeros((60, 80), np.uint8)
+    m[20:35, 30:38] = 1
+    m[38:40, 40:45] = 1
+    exact_l, exact_t = nearest_inside(m)
+    crop_l, crop_t = nearest_inside(m, margin=5)
+    exact, crop = exact_t[exact_l], crop_t[crop_l]
+    assert m[crop[..., 0], crop[..., 1]].all()  # every pixel points at a silhouette pixel
+    # within the grown box the answer is the exact one (up to ties between equidistant pixels)
+    rr, cc = np.mgrid[0:60, 0:80]
+    box = (rr >= 15) & (rr < 45) & (cc >= 25) & (cc < 50)
+    d_exact = np.hypot(exact[..., 0] - rr, exact[..., 1] - cc)
+    d_crop = np.hypot(crop[..., 0] - rr, crop[..., 1] - cc)
+    assert np.abs(d_exact - d_crop)[box].max() < 0.5
+    # beyond it the nearest pixel of the box's border cell is taken: a little farther at most
+    assert (d_crop - d_exact).max() < 6.0

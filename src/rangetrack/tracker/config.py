@@ -120,6 +120,10 @@ class TrackerConfig:
     """The nearest-pixel distance transform of the silhouette is computed this many times
     coarser than the silhouette test (it is the costly part and only guides points outside).
     On the tuning set 2 was faster but less accurate (0.725 vs 0.790), so the default is 1."""
+    silhouette_dt_margin: int | None = 12
+    """The distance transform covers the silhouette's bounding box grown by this many of its
+    cells; a model point beyond it moves towards the box's nearest border cell's nearest
+    inside pixel (None: the whole image)."""
     silhouette_tolerance: float = 2.5
     """Centre-line points this close to the silhouette (full-resolution pixels) count as inside:
     foreground masks are uncertain by a pixel or two at their boundary."""

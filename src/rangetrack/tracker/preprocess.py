@@ -75,12 +75,17 @@ def foreground_points(depth_mm: np.ndarray, inside: np.ndarray, n_fg: int, intri
     return out[:n]
 
 
-def nearest_inside(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def nearest_inside(inside: np.ndarray, margin: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The nearest silhouette pixel of every pixel, as labels and a label table.
 
     Parameters
     ----------
     inside : ndarray (h, w) uint8, 1 = silhouette
+    margin : int or None
+        If given, the transform is computed only on the silhouette's bounding box grown by this
+        many pixels (the person covers a small part of the image; the transform is the costly
+        part); a pixel beyond that box gets the label of the box's nearest border pixel.  None:
+        exact everywhere.
 
     Returns
     -------
@@ -89,16 +94,29 @@ def nearest_inside(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         (the label of every pixel when the silhouette is empty).
     """
     h, w = inside.shape
-    table = np.empty((h * w + 1, 2), np.int32)
+    v0, v1, u0, u1 = 0, h, 0, w
+    if margin is not None:
+        rows = np.flatnonzero(inside.any(axis=1))
+        if rows.size:
+            cols = np.flatnonzero(inside.any(axis=0))
+            v0, v1 = max(0, rows[0] - margin), min(h, rows[-1] + margin + 1)
+            u0, u1 = max(0, cols[0] - margin), min(w, cols[-1] + margin + 1)
+    crop = np.ascontiguousarray(inside[v0:v1, u0:u1])
+    hc, wc = crop.shape
+    table = np.empty((hc * wc + 1, 2), np.int32)
     table[0] = -1
-    n = label_table(inside, table)
+    n = label_table(crop, table)
     table = table[: n + 1]
     if n == 0:
         return np.zeros((h, w), np.int32), table
+    table[1:, 0] += v0
+    table[1:, 1] += u0
     # OpenCV labels every zero pixel of the source (here: the silhouette) with its own label, in
     # row-major order from 1, and every other pixel with the label of its nearest zero pixel.
-    outside = np.ascontiguousarray(inside == 0, dtype=np.uint8)
+    outside = np.ascontiguousarray(crop == 0, dtype=np.uint8)
     _, labels = cv2.distanceTransformWithLabels(outside, cv2.DIST_L2, cv2.DIST_MASK_3, labelType=cv2.DIST_LABEL_PIXEL)
+    if (hc, wc) != (h, w):
+        labels = cv2.copyMakeBorder(labels, v0, h - v1, u0, w - u1, cv2.BORDER_REPLICATE)
     return labels, table
 
 
@@ -135,13 +153,15 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.n
 
 
 def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, max_points: int,
-               silhouette_max_width: int, need_silhouette: bool, dt_factor: int = 1) -> FrameData:
+               silhouette_max_width: int, need_silhouette: bool, dt_factor: int = 1,
+               dt_margin: int | None = None) -> FrameData:
     """Build the :class:`FrameData` of one frame (see the class for the fields).
 
     The silhouette is tested at 1/ds of the image's resolution (ds: the smallest integer making
     it at most ``silhouette_max_width`` wide), its nearest-pixel distance transform computed
     ``dt_factor`` times coarser still (the transform is the costly part; only points outside
-    the silhouette use it)."""
+    the silhouette use it), and only ``dt_margin`` cells around the silhouette
+    (:func:`nearest_inside`)."""
     h, w = mask.shape
     inside = np.empty((h, w), np.uint8)
     n_fg, r0, r1 = foreground(mask, depth_mm, inside)
@@ -157,7 +177,7 @@ def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, m
             coarse = pad.reshape(pad.shape[0] // f, f, pad.shape[1] // f, f).max(axis=(1, 3))
         else:
             coarse = inside_ds
-        labels, table = nearest_inside(np.ascontiguousarray(coarse))
+        labels, table = nearest_inside(np.ascontiguousarray(coarse), dt_margin)
     else:
         inside_ds = np.zeros((1, 1), np.uint8)
         labels, table = np.zeros((1, 1), np.int32), np.full((1, 2), -1, np.int32)

@@ -338,7 +338,7 @@ class Tracker:
         t0 = perf_counter()
         depth_mm, mask = _checked_frame(depth_mm, mask)
         fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, c.silhouette_max_width, c.silhouette,
-                        c.silhouette_dt_factor)
+                        c.silhouette_dt_factor, c.silhouette_dt_margin)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
         stage = timings if timing else None

@@ -11,10 +11,8 @@ objective G is better.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ..body.model import JI
 
@@ -49,16 +47,42 @@ def unexplained_cluster(points: np.ndarray, corr_cap: np.ndarray, corr_sdf: np.n
     bad = (corr_cap < 0) | (corr_sdf > distance)
     if int(bad.sum()) < min_points:
         return None
-    p = points[bad]
-    pairs = cKDTree(p).query_pairs(link_m, output_type="ndarray")
-    n = len(p)
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    p = np.ascontiguousarray(points[bad])
+    labels = np.empty(len(p), np.int64)
+    _components(p, link_m * link_m, labels)
     counts = np.bincount(labels)
     best = int(counts.argmax())
     if counts[best] < min_points:
         return None
     return p[labels == best]
+
+
+@numba.njit(cache=True)
+def _components(p, link_sq, labels):
+    """Connected components of the points (an edge between two closer than sqrt(link_sq)) by
+    union-find; ``labels`` (N,) gets each point's root."""
+    n = p.shape[0]
+    for i in range(n):
+        labels[i] = i
+    for i in range(n):
+        for j in range(i + 1, n):
+            d0 = p[i, 0] - p[j, 0]
+            d1 = p[i, 1] - p[j, 1]
+            d2 = p[i, 2] - p[j, 2]
+            if d0 * d0 + d1 * d1 + d2 * d2 < link_sq:
+                a = i
+                while labels[a] != a:
+                    a = labels[a]
+                b = j
+                while labels[b] != b:
+                    b = labels[b]
+                if a != b:
+                    labels[max(a, b)] = min(a, b)
+    for i in range(n):
+        a = i
+        while labels[a] != a:
+            a = labels[a]
+        labels[i] = a
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
