@@ -1,0 +1,50 @@
+"""Render a large tuning set: many short sequences of the benchmark's tuning motions.
+
+Usage: ``python benchmarks/make_tune_set.py [OUT_DIR] [--per-motion 6] [--frames 150]``
+
+The tracker's accuracy on one sequence swings by +-0.1 between near-identical configurations
+(a handful of track losses decide it), so tuning on the 15 sequences of ``tune/`` alone still
+follows noise.  This set holds ``--per-motion`` sequences of every motion of the benchmark's
+``tune/`` split (never a motion of ``test/``), each with its own seed (subject, speed, camera,
+scene, noise), one in three by the ToF sensor or at 640x480.  Write it into ``OUT_DIR/tune`` and
+run ``python benchmarks/tune_tracker.py OUT_DIR``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from rangetrack.synth.benchmark import BENCHMARK, BenchmarkItem, write_benchmark
+
+
+def items(per_motion: int, frames: int) -> list[BenchmarkItem]:
+    motions = sorted({b.motion for b in BENCHMARK if b.split == "tune"})
+    test_motions = {b.motion for b in BENCHMARK if b.split == "test"}
+    out = []
+    for i, motion in enumerate(motions):
+        for k in range(per_motion):
+            seed = 5000 + 100 * i + k
+            if k % 3 == 1:
+                sensor, size = "tof", (176, 144)
+            elif k % 6 == 2:
+                sensor, size = "kinect", (640, 480)
+            else:
+                sensor, size = "kinect", (320, 240)
+            out.append(BenchmarkItem("tune", motion, seed, sensor=sensor, resolution=size, frames=frames))
+    assert not {b.motion for b in out} & (test_motions - {b.motion for b in BENCHMARK if b.split == "tune"})
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out_dir", nargs="?", default="out/tune_large")
+    ap.add_argument("--per-motion", type=int, default=6)
+    ap.add_argument("--frames", type=int, default=150)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    entries = write_benchmark(args.out_dir, workers=args.workers, items=items(args.per_motion, args.frames))
+    print(f"{args.out_dir}: {len(entries)} sequences, {sum(e['frames'] for e in entries)} frames")
+
+
+if __name__ == "__main__":
+    main()
