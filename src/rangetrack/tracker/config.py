@@ -99,6 +99,11 @@ class TrackerConfig:
     # --- constraints ---
     link_tolerance: float = 0.12
     """epsilon: links may deviate from h times their reference length by this fraction."""
+    radius_scale: float = 0.82
+    """The capsules' radii are the reference body's times this (and h): the reference radii
+    (the MuJoCo humanoid's geoms) are generous.  Large tuning set (benchmarks/make_tune_set.py,
+    mean of 3 replicates): 0.78 -> 0.849, 0.80 -> 0.853, 0.82 -> 0.863, 0.85 -> 0.857,
+    0.90 -> 0.837, 1.0 -> 0.832 mean accuracy."""
     collision_radius_factor: float = 0.8
     """Radii used for the self-collision test, as a fraction of the model radii (soft tissue
     deforms; the reference radii are generous)."""

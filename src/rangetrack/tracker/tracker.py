@@ -129,6 +129,7 @@ class Tracker:
         b = self.body
         self._cap_idx = np.ascontiguousarray(b.cap_idx)
         self._cap_w = np.ascontiguousarray(b.cap_w)
+        self._radii = np.ascontiguousarray(b.cap_r * config.radius_scale)
         self._links = np.ascontiguousarray(b.links)
         self._link_eps = np.ascontiguousarray(b.link_tol * config.link_tolerance)
         self._pairs = np.ascontiguousarray(b.collision_pairs)
@@ -171,7 +172,7 @@ class Tracker:
         pts = fd.points if points is None else points
         z_rad = max(1, int(round(c.zsurface_window * fd.inside.shape[1] / 320.0)))
         k = self.intrinsics
-        radii = self.body.cap_r * scale
+        radii = self._radii * scale
         coll = radii * c.collision_radius_factor
         target = self.body.link_len * scale
         x = np.array(x0, dtype=np.float64)
@@ -400,7 +401,7 @@ class Tracker:
                                        self._apply_detections(prev, g), math.log(c.jump_probability * conf)))
             # proposals are optimised on every other point (half the cost), then scored on all
             sub = fd.points[:: c.proposal_point_stride]
-            radii = self.body.cap_r * self._scale
+            radii = self._radii * self._scale
             for m, start, prior, logp in candidates:
                 n_it = c.reset_iterations if m == N_PROPOSALS else c.proposal_iterations
                 xm, _ = self._optimize(start, prior, fd, self._scale, n_it, None, sub)
