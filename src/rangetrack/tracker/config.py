@@ -99,11 +99,13 @@ class TrackerConfig:
     # --- constraints ---
     link_tolerance: float = 0.12
     """epsilon: links may deviate from h times their reference length by this fraction."""
-    radius_scale: float = 0.82
-    """The capsules' radii are the reference body's times this (and h): the reference radii
-    (the MuJoCo humanoid's geoms) are generous.  Large tuning set (benchmarks/make_tune_set.py,
-    mean of 3 replicates): 0.78 -> 0.849, 0.80 -> 0.853, 0.82 -> 0.863, 0.85 -> 0.857,
-    0.90 -> 0.837, 1.0 -> 0.832 mean accuracy."""
+    radius_scale: float = 0.85
+    """The capsules' radii are the reference body's times this (and h).  Large tuning set
+    (benchmarks/make_tune_set.py, mean of 3 replicates): 0.78 -> 0.849, 0.80 -> 0.853,
+    0.82 -> 0.863, 0.85 -> 0.857, 0.90 -> 0.837, 1.0 -> 0.832 mean accuracy.  0.82 and 0.85 differ
+    by less than the replicates' spread; 0.85 is the safer one for subjects bulkier than the
+    synthetic bodies (whose limbs are 0.85-1.05 of the reference radii, times a girth of
+    0.8-1.2)."""
     collision_radius_factor: float = 0.8
     """Radii used for the self-collision test, as a fraction of the model radii (soft tissue
     deforms; the reference radii are generous)."""
