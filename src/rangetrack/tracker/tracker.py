@@ -306,6 +306,8 @@ class Tracker:
         """Slow update of h towards the median ratio of the fitted to the reference lengths of
         the links named by ``body.scale_links`` (the trunk: limbs stretch to reach stray points)."""
         c = self.config
+        if c.scale_rate == 0.0:
+            return  # h stays at its acquisition estimate (and within its bounds)
         ia, ib, ref = self._scale_links
         d = x[ia] - x[ib]
         ratio = float(np.median(np.sqrt((d * d).sum(axis=1)) / ref))
