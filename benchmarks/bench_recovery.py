@@ -1,6 +1,7 @@
 """Track loss and recovery: frames until the per-frame accuracy is back at 0.9 or above.
 
-Usage: ``python benchmarks/bench_recovery.py [--resolution 320x240] [--seeds 3] [--json OUT]``
+Usage: ``python benchmarks/bench_recovery.py [--resolution 320x240] [--seeds 3] [--json OUT]
+[--set FIELD=VALUE ...]``
 
 Scenarios (built by ``tests/reliability/scenarios.py`` from rendered sequences):
 
@@ -24,6 +25,7 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLA
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
+import ast  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -113,9 +115,12 @@ def main() -> None:
     ap.add_argument("--resolution", default="320x240", help="WxH of the rendered sequences")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per motion")
     ap.add_argument("--json", help="also write the rows and the summary to this file")
+    ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="change fields of the full preset (values as Python literals)")
     args = ap.parse_args()
     w, h = (int(v) for v in args.resolution.lower().split("x"))
-    rows = measure((w, h), args.seeds, TrackerConfig.preset("full"))
+    changes = {k: ast.literal_eval(v) for k, _, v in (item.partition("=") for item in args.set)}
+    rows = measure((w, h), args.seeds, TrackerConfig.preset("full").with_(**changes))
     s = summary(rows)
     print("\nscenario  cases  comparable  never  median  max  mean acc after (unmodified)")
     for k, v in s.items():
