@@ -5,6 +5,7 @@ import pytest
 
 from rangetrack.body import default_body_model, reset_pose
 from rangetrack.body._kernels import capsule_capsule_distance
+from rangetrack.body.model import JI
 from rangetrack.camera import Intrinsics
 from rangetrack.tracker import _kernels as K
 from rangetrack.tracker.preprocess import nearest_inside, silhouette_lowres
@@ -243,3 +244,26 @@ def test_nearest_inside_on_the_bounding_box_only():
     assert np.abs(d_exact - d_crop)[box].max() < 0.5
     # beyond it the nearest pixel of the box's border cell is taken: a little farther at most
     assert (d_crop - d_exact).max() < 6.0
+
+
+def test_silhouette_projection_leaves_points_beyond_the_image_alone():
+    # a person cut off by the image's bottom edge: the legs below it are unobserved, not free
+    x = _pose()
+    depth, inside, _, _ = _frame(x)
+    rows = 70  # the image ends at the hips
+    crop = np.ascontiguousarray(inside[:rows])
+    labels, table = nearest_inside(crop)
+    p = np.zeros(3)
+    args = (*_samples(), crop, labels, table, 1, 1, KI.fx, KI.fy, KI.cx, KI.cy)
+    uv = _sample_points(x)
+    below = KI.fy * uv[:, 1] / uv[:, 2] + KI.cy + 0.5 >= rows
+    assert below.sum() > 10
+    y = x.copy()
+    K.project_silhouette(y, *args, 1.0, 0.0, p)
+    assert np.array_equal(x, y)
+    # the same pose shifted sideways: the points inside the image move, the legs below do not
+    y[:, 0] += 0.3
+    before = y.copy()
+    assert K.project_silhouette(y, *args, 0.0, 0.0, p) > 0
+    for name in ("left_foot", "right_foot", "left_toe", "right_toe"):
+        assert np.array_equal(y[JI[name]], before[JI[name]])

@@ -85,3 +85,23 @@ def test_a_wrong_detection_does_not_spoil_a_right_one():
     # the right detection alone is among the mixed set's proposals: its objective is reachable
     assert p_mixed.objective >= p_good.objective - 1e-9
     assert np.allclose(p_mixed.joints, p_good.joints)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_person_cut_off_by_the_image_bottom(seed):
+    # the image ends above the knees: the upper body is still tracked (the legs beyond the image
+    # are unobserved, not free space, and h is not taken from the cut-off silhouette's height)
+    from rangetrack.camera import project
+    from rangetrack.io import ArraySequence
+    from rangetrack.joints import JOINT_INDEX
+    from rangetrack.synth import make_sequence
+
+    seq = make_sequence("wave", frames=60, seed=seed, resolution=(160, 120))
+    rows = int(project(seq.joints[:, JOINT_INDEX["left_knee"]], seq.intrinsics)[:, 1].min()) - 2
+    cut = ArraySequence(np.ascontiguousarray(seq.depth_mm[:, :rows]), seq.intrinsics,
+                        mask=np.ascontiguousarray(seq.mask[:, :rows]), joints=seq.joints)
+    track = track_sequence(cut, TrackerConfig())
+    upper = [JOINT_INDEX[n] for n in ("head", "neck", "torso", "left_shoulder", "right_shoulder",
+                                      "left_elbow", "right_elbow", "left_hand", "right_hand")]
+    err = np.linalg.norm(track.joints[:, upper] - seq.joints[:, upper], axis=-1)
+    assert (err < 0.10).mean() > 0.9  # 0.99 measured; 0.46-0.48 when the legs were pulled into the image

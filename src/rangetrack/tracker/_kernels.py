@@ -286,7 +286,8 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
     :func:`sample_coefs`).  ``inside_ds`` (h, w) uint8 is the silhouette at 1/ds resolution;
     the nearest inside cell of a grid f times coarser is ``table_ds[labels_ds[v // f, u // f]]``
     (row, column).  The point keeps its depth.  Points within ``tol_ds`` cells of ``inside_ds``
-    of that target are left alone (masks are uncertain by a pixel or two at their boundary).
+    of that target are left alone (masks are uncertain by a pixel or two at their boundary), and
+    so are points projecting outside the image (a person cut off by the image's edge).
     Returns the number of points moved.
     """
     h = inside_ds.shape[0]
@@ -303,8 +304,8 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
         ui = int(np.floor((fx * p[0] / z + cx + 0.5) / ds))
         vi = int(np.floor((fy * p[1] / z + cy + 0.5) / ds))
         inside_img = 0 <= ui < w and 0 <= vi < h
-        if inside_img and inside_ds[vi, ui]:
-            continue
+        if not inside_img or inside_ds[vi, ui]:
+            continue  # beyond the image there is no evidence of free space
         uc = min(max(ui // f, 0), wc - 1)
         vc = min(max(vi // f, 0), hc - 1)
         lab = labels_ds[vc, uc]
@@ -315,7 +316,7 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
         # the target cell's centre, in cells of inside_ds
         tv = (nv + 0.5) * f - 0.5
         tu = (nu + 0.5) * f - 0.5
-        if inside_img and (tv - vi) ** 2 + (tu - ui) ** 2 <= tol_ds * tol_ds:
+        if (tv - vi) ** 2 + (tu - ui) ** 2 <= tol_ds * tol_ds:
             continue
         # target: that centre in the image, at the point's depth
         tx = (((tu + 0.5) * ds - 0.5) - cx) * z / fx

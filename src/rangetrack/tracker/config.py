@@ -140,6 +140,9 @@ class TrackerConfig:
     """Lower bound of the body scale h (reference height 1.70 m)."""
     scale_max: float = 1.25
     """Upper bound of the body scale h."""
+    truncated_scale_factors: tuple = (1.1, 1.2, 1.35)
+    """When the silhouette touches the image's top or bottom edge (the person is cut off), h
+    from its height is a lower bound: these multiples of it are also tried at acquisition."""
     scale_rate: float = 0.0
     """Per-frame rate of the slow update of h towards the scale of the fitted trunk links.  h is
     estimated from the silhouette's metric height whenever the person is (re-)acquired; on the

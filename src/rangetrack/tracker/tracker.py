@@ -295,12 +295,19 @@ class Tracker:
         bottom = int(np.searchsorted(cum, 0.995 * total))
         return float(top), float(bottom)
 
-    def _initial_scale(self, fd: FrameData) -> float:
+    def _initial_scales(self, fd: FrameData) -> list[float]:
+        """Candidates for h: the silhouette's metric height over the reference body's; when the
+        silhouette touches the image's top or bottom edge the person is cut off and that height
+        is only a lower bound, so larger scales are candidates too (the objective decides)."""
         c = self.config
         z = float(np.median(fd.points[:, 2]))
         top, bottom = self._extent_rows(fd)
         height_m = (bottom - top + 1) * z / self.intrinsics.fy
-        return float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
+        h = float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
+        r0, r1 = fd.rows
+        if r0 > 1 and r1 < fd.inside.shape[0] - 2:
+            return [h]
+        return sorted({float(np.clip(h * f, c.scale_min, c.scale_max)) for f in c.truncated_scale_factors} | {h})
 
     def _update_scale(self, x: np.ndarray) -> None:
         """Slow update of h towards the median ratio of the fitted to the reference lengths of
@@ -353,16 +360,17 @@ class Tracker:
 
         if self._x is None or self._lost:
             # (re-)acquisition: h from the silhouette's metric height (the person may have changed)
-            self._scale = self._scale0 = self._initial_scale(fd)
             # several placements of the reset pose (top at the silhouette's top or centroid at the
             # points' centroid; nearer or farther: data only pull what lies within the outlier
-            # distance); keep the best
-            best_x, best_g, best_m = None, -np.inf, 0
-            for top, dz in ((True, 0.0), (True, -0.08), (True, 0.08), (False, 0.0)):
-                x0 = self._reset_on(fd, self._scale, top=top, dz=dz * self._scale)
-                x, e = self._optimize(x0, x0, fd, self._scale, c.init_iterations, stage)
-                if -e + self._logp0 > best_g:
-                    best_x, best_g = x, -e + self._logp0
+            # distance), for each candidate scale; keep the best
+            best_x, best_g, best_m, best_h = None, -np.inf, 0, 1.0
+            for h in self._initial_scales(fd):
+                for top, dz in ((True, 0.0), (True, -0.08), (True, 0.08), (False, 0.0)):
+                    x0 = self._reset_on(fd, h, top=top, dz=dz * h)
+                    x, e = self._optimize(x0, x0, fd, h, c.init_iterations, stage)
+                    if -e + self._logp0 > best_g:
+                        best_x, best_g, best_h = x, -e + self._logp0, h
+            self._scale = self._scale0 = best_h
             self._lost = False
         else:
             prev = self._x
