@@ -11,6 +11,7 @@ accuracy jobs share the cores among themselves, and timings are never taken in t
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import sys
 from collections import OrderedDict
@@ -188,7 +189,10 @@ def run_jobs(jobs, n_jobs: int | None = None, dask_address: str | None = None, p
                 bar.update()
         else:
             workers = min(n_jobs or os.cpu_count() or 1, len(jobs))
-            with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as pool:
+            # forkserver, not fork: a process that has run OpenCV (or any threaded library) can
+            # leave a lock held in the forked child, which then hangs (seen in the test suite)
+            with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                     mp_context=multiprocessing.get_context("forkserver")) as pool:
                 futures = {pool.submit(run_job, job): k for k, job in enumerate(jobs)}
                 for f in as_completed(futures):
                     results[futures[f]] = f.result()

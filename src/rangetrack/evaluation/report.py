@@ -14,7 +14,7 @@ import numpy as np
 
 from ..io import atomic_path
 from ..joints import JOINT_NAMES
-from ..viz.plots import _figure, _save, plot_accuracy_vs_threshold, plot_error_over_time, plot_per_joint_accuracy
+from ..viz.plots import new_figure, plot_accuracy_vs_threshold, plot_error_over_time, plot_per_joint_accuracy, save_png
 
 SWITCHES = ("zsurface", "silhouette", "jumps")
 SWITCH_LABELS = {"zsurface": "Z-surface", "silhouette": "Silhouette", "jumps": "Jumps"}
@@ -31,7 +31,7 @@ def plot_stage_times(stage_ms: dict[str, dict[str, float]], path: str | os.PathL
     """
     variants = list(stage_ms)
     stages = [s for s in next(iter(stage_ms.values()))]
-    fig = _figure(8.0, 1.2 + 0.6 * len(variants))
+    fig = new_figure(8.0, 1.2 + 0.6 * len(variants))
     ax = fig.add_subplot()
     left = np.zeros(len(variants))
     colours = [f"C{k}" for k in range(len(stages))]
@@ -45,7 +45,7 @@ def plot_stage_times(stage_ms: dict[str, dict[str, float]], path: str | os.PathL
     ax.set_xlim(0, 1.2 * max(float(left.max()), 1e-3))
     ax.invert_yaxis()
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=4, fontsize=8, frameon=False)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_detector_study(study: dict, path: str | os.PathLike) -> Path:
@@ -59,7 +59,7 @@ def plot_detector_study(study: dict, path: str | os.PathLike) -> Path:
     recall = np.asarray(study["recall"], dtype=float)
     precision = np.asarray(study["precision"], dtype=float)
     acc = np.asarray(study["accuracy"], dtype=float)
-    fig = _figure(6.0, 4.0)
+    fig = new_figure(6.0, 4.0)
     ax = fig.add_subplot()
     for k, r in enumerate(recall):
         ax.plot(precision, acc[k], marker="o", ms=3, lw=1.4, label=f"recall {r:.1f}")
@@ -70,7 +70,7 @@ def plot_detector_study(study: dict, path: str | os.PathLike) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8, ncols=2)
     ax.set_title(study["sequence"], loc="left", fontsize=9)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_components(combos: list[dict], path: str | os.PathLike) -> Path:
@@ -82,7 +82,7 @@ def plot_components(combos: list[dict], path: str | os.PathLike) -> Path:
     path : the PNG to write
     """
     n = len(combos)
-    fig = _figure(7.0, 4.2)
+    fig = new_figure(7.0, 4.2)
     grid = fig.add_gridspec(2, 1, height_ratios=(3.0, 1.0))
     ax = fig.add_subplot(grid[0])
     mx = fig.add_subplot(grid[1], sharex=ax)
@@ -106,7 +106,7 @@ def plot_components(combos: list[dict], path: str | os.PathLike) -> Path:
     for side in ("top", "right", "bottom"):
         mx.spines[side].set_visible(False)
     mx.tick_params(length=0)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_scaling(scaling: dict, path: str | os.PathLike) -> Path:
@@ -118,7 +118,7 @@ def plot_scaling(scaling: dict, path: str | os.PathLike) -> Path:
         (list of dict max_points, fps, accuracy)
     path : the PNG to write
     """
-    fig = _figure(9.0, 3.4)
+    fig = new_figure(9.0, 3.4)
     left, right = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     res = scaling["resolution"]
     labels = [f"{r['width']}x{r['height']}" for r in res]
@@ -141,7 +141,7 @@ def plot_scaling(scaling: dict, path: str | os.PathLike) -> Path:
     acc_ax.set_ylim(0, 1.0)
     acc_ax.set_ylabel("accuracy (10 cm)", color="C1")
     right.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 # ---------------------------------------------------------------------------------------- markdown

@@ -9,6 +9,7 @@ motion appears at least once, and each half holds a time-of-flight sequence.  ``
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
@@ -108,7 +109,8 @@ def write_benchmark(out_dir: str | os.PathLike, workers: int = 2, items=BENCHMAR
             entries.append(_make_one(item, str(out)))
             bar.update()
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        # forkserver, not fork: a forked child of a process that ran OpenCV's threads can hang
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver")) as pool:
             futures = [pool.submit(_make_one, item, str(out)) for item in items]
             for f in as_completed(futures):
                 entries.append(f.result())

@@ -21,13 +21,15 @@ THRESHOLD_M = 0.10
 _DPI = 120
 
 
-def _figure(width_in: float, height_in: float) -> Figure:
+def new_figure(width_in: float, height_in: float) -> Figure:
+    """A matplotlib Figure of that size (inches) on an Agg canvas, without pyplot's global state."""
     fig = Figure(figsize=(width_in, height_in), dpi=_DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-def _save(fig: Figure, path: str | os.PathLike) -> Path:
+def save_png(fig: Figure, path: str | os.PathLike) -> Path:
+    """Write ``fig`` as a PNG to ``path`` (a temporary name, then renamed); returns the path."""
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
@@ -65,7 +67,7 @@ def plot_error_over_time(
     t = np.arange(errors.shape[1], dtype=np.float64)
     if fps:
         t = t / fps
-    fig = _figure(8.0, 3.2)
+    fig = new_figure(8.0, 3.2)
     ax = fig.add_subplot()
     for k, curve in enumerate(errors):
         label = None if labels is None else labels[k]
@@ -83,7 +85,7 @@ def plot_error_over_time(
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=3, fontsize=8, frameon=False)
     if title:
         ax.set_title(title, loc="left")
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_per_joint_accuracy(
@@ -107,7 +109,7 @@ def plot_per_joint_accuracy(
     for name, v in zip(names, values):
         if v.shape != (N_JOINTS,):
             raise ValueError(f"accuracies[{name!r}] has shape {v.shape}, expected ({N_JOINTS},)")
-    fig = _figure(10.0, 3.8)
+    fig = new_figure(10.0, 3.8)
     ax = fig.add_subplot()
     x = np.arange(N_JOINTS)
     width = 0.8 / max(len(names), 1)
@@ -122,7 +124,7 @@ def plot_per_joint_accuracy(
     ax.legend(loc="upper center", ncols=min(len(names), 4), fontsize=8, frameon=False)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_accuracy_vs_threshold(
@@ -146,7 +148,7 @@ def plot_accuracy_vs_threshold(
     -------
     path : Path
     """
-    fig = _figure(6.0, 4.0)
+    fig = new_figure(6.0, 4.0)
     ax = fig.add_subplot()
     for name, (thresholds, acc) in curves.items():
         thresholds = np.asarray(thresholds, dtype=np.float64)
@@ -163,4 +165,4 @@ def plot_accuracy_vs_threshold(
     ax.legend(loc="lower right", fontsize=9)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
