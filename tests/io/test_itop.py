@@ -101,3 +101,21 @@ def test_rendered_sequence_round_trip(tmp_path):
     assert np.abs(got.depth_mm.astype(int) - seq.depth_mm).max() <= 1
     np.testing.assert_array_equal(got.mask, seq.mask)
     np.testing.assert_allclose(got.joints, seq.joints, atol=1e-6)
+
+
+def test_other_sizes_scale_the_intrinsics_or_are_refused(tmp_path):
+    import pytest
+
+    from rangetrack.errors import InputError
+
+    depth = np.full((2, 60, 80), 2.0)
+    path = tmp_path / "ITOP_small_depth_map.h5"
+    write_itop(path, depth)
+    seq = open_sequence(path)
+    assert seq.intrinsics == INTRINSICS.scaled(0.25)
+    # the same point seen in the full and the quarter-size image back-projects to one place
+    assert np.isclose(seq.intrinsics.cx, (160.0 + 0.5) / 4 - 0.5)
+    path = tmp_path / "ITOP_odd_depth_map.h5"
+    write_itop(path, np.full((2, 60, 100), 2.0))
+    with pytest.raises(InputError, match="100x60 frames, expected 320x240"):
+        open_sequence(path)

@@ -54,6 +54,7 @@ INPUT = {
     "itop-truncated": "the first half of the depth file",
     "itop-labels-truncated": "the first half of the labels file",
     "itop-depth-dtype": "`data` int32",
+    "itop-size": "`data` 70x60 frames, not 4:3",
     "itop-depth-shape": "`data` (N, W)",
     "itop-mask-size": "`segmentation` one row smaller than `data`",
     "itop-joints-shape": "`real_world_coordinates` (N, 14, 3)",

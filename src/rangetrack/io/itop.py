@@ -85,6 +85,12 @@ class ItopSequence(Sequence):
         if data.ndim != 3 or data.dtype.kind != "f":
             raise InputError(self.path, f"data has shape {data.shape} dtype {data.dtype}, expected (N, H, W) float metres")
         self._n, self.height, self.width = (int(s) for s in data.shape)
+        if (self.width, self.height) != (320, 240):
+            # ITOP's pixel relation is for 320x240; a 4:3 resize of it keeps the same camera
+            if self.width * 3 != self.height * 4:
+                raise InputError(self.path, f"data has {self.width}x{self.height} frames, expected 320x240 (ITOP's "
+                                 "camera) or a 4:3 resize of it")
+            self.intrinsics = INTRINSICS.scaled(self.width / 320.0)
 
         self._labels = None
         label_path = labels_path_for(self.path) if labels is None else Path(labels)
