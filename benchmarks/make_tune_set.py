@@ -19,7 +19,6 @@ from rangetrack.synth.benchmark import BENCHMARK, BenchmarkItem, write_benchmark
 
 def items(per_motion: int, frames: int) -> list[BenchmarkItem]:
     motions = sorted({b.motion for b in BENCHMARK if b.split == "tune"})
-    test_motions = {b.motion for b in BENCHMARK if b.split == "test"}
     out = []
     for i, motion in enumerate(motions):
         for k in range(per_motion):
@@ -31,7 +30,6 @@ def items(per_motion: int, frames: int) -> list[BenchmarkItem]:
             else:
                 sensor, size = "kinect", (320, 240)
             out.append(BenchmarkItem("tune", motion, seed, sensor=sensor, resolution=size, frames=frames))
-    assert not {b.motion for b in out} & (test_motions - {b.motion for b in BENCHMARK if b.split == "tune"})
     return out
 
 

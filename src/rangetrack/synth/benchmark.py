@@ -2,8 +2,9 @@
 
 The tracker is tuned on ``tune/`` only; ``test/`` is for reporting. Each half mixes easy motions
 (motion capture walks, waving) with hard ones (fast, inverted, self-occluding), every procedural
-motion appears at least once, and each half holds a time-of-flight sequence.  ``tune/`` has more sequences than ``test/``
-(more subjects and seeds of its motions), so that tuning sees the spread of the results.
+motion appears at least once, and each half holds a time-of-flight sequence. ``tune/`` has more
+sequences than ``test/`` (more subjects and seeds of its motions), so that tuning sees the spread
+of the results.
 """
 
 from __future__ import annotations

@@ -292,8 +292,6 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
     """
     h = inside_ds.shape[0]
     w = inside_ds.shape[1]
-    hc = labels_ds.shape[0]
-    wc = labels_ds.shape[1]
     moved = 0
     for s in range(samp_n.shape[0]):
         n = samp_n[s]
@@ -303,12 +301,9 @@ def project_silhouette(x, samp_idx, samp_coef, samp_n, inside_ds, labels_ds, tab
             continue
         ui = int(np.floor((fx * p[0] / z + cx + 0.5) / ds))
         vi = int(np.floor((fy * p[1] / z + cy + 0.5) / ds))
-        inside_img = 0 <= ui < w and 0 <= vi < h
-        if not inside_img or inside_ds[vi, ui]:
+        if not (0 <= ui < w and 0 <= vi < h) or inside_ds[vi, ui]:
             continue  # beyond the image there is no evidence of free space
-        uc = min(max(ui // f, 0), wc - 1)
-        vc = min(max(vi // f, 0), hc - 1)
-        lab = labels_ds[vc, uc]
+        lab = labels_ds[vi // f, ui // f]
         nv = table_ds[lab, 0]
         nu = table_ds[lab, 1]
         if nv < 0:

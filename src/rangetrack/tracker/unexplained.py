@@ -14,6 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..body._kernels import capsule_signed_distance
 from ..body.model import JI
 
 #: Limbs as (root, middle, end) model-joint indices, and the joints that follow the end.
@@ -85,29 +86,22 @@ def _components(p, link_sq, labels):
         labels[i] = a
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = b - a
-    t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[:, None] * d), axis=1)
-
-
 def limbs_by_distance(x: np.ndarray, cluster: np.ndarray) -> list[int]:
-    """Indices into :data:`LIMBS`, nearest limb to the cluster's centre first."""
-    centre = cluster.mean(axis=0)[None]
-    d = [min(_segment_distance(centre, x[r], x[m])[0], _segment_distance(centre, x[m], x[e])[0])
+    """Indices into :data:`LIMBS`, nearest limb (either of its two segments) to the cluster's
+    centre first."""
+    centre = cluster.mean(axis=0)
+    d = [min(capsule_signed_distance(centre, x[r], x[m], 0.0)[0], capsule_signed_distance(centre, x[m], x[e], 0.0)[0])
          for (r, m, e), _ in LIMBS]
     return [int(k) for k in np.argsort(d, kind="stable")]
 
 
-def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.0,
-                    limb: int | None = None) -> tuple[np.ndarray, tuple]:
+def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None) -> tuple[np.ndarray, tuple]:
     """Bend the limb nearest to ``cluster`` (or limb number ``limb``) so that it reaches into it.
 
     Parameters
     ----------
     x : ndarray (J, 3), model joints, camera frame, metres
     cluster : ndarray (M, 3), unexplained points
-    reach_factor : float, the limb reaches this fraction of its two links' summed lengths
     limb : int or None, index into :data:`LIMBS`; None: the limb nearest to the cluster's centre
 
     Returns
@@ -120,10 +114,13 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.
     root = x[r]
     l1 = float(np.linalg.norm(x[m] - root))
     l2 = float(np.linalg.norm(x[e] - x[m]))
-    reach = reach_factor * (l1 + l2)
+    reach = l1 + l2
     dist = np.linalg.norm(cluster - root, axis=1)
     ok = dist <= reach
-    target = cluster[ok][dist[ok].argmax()] if ok.any() else root + (centre - root) * (reach / max(np.linalg.norm(centre - root), 1e-9))
+    if ok.any():
+        target = cluster[ok][dist[ok].argmax()]
+    else:  # all beyond reach: towards the cluster's centre, as far as the limb goes
+        target = root + (centre - root) * (reach / max(float(np.linalg.norm(centre - root)), 1e-9))
     # the end joint sits inside the limb, behind the surface the points lie on
     ray = target / max(float(np.linalg.norm(target)), 1e-9)
     target = target + 0.03 * ray
@@ -133,8 +130,8 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, reach_factor: float = 1.
     u = u / max(float(np.linalg.norm(u)), 1e-9)
     # bending plane: the current middle joint's offset from the root-end line
     bend = (x[m] - root) - ((x[m] - root) @ u) * u
-    if np.linalg.norm(bend) < 1e-6:
-        bend = np.cross(u, [1.0, 0.0, 0.0])
+    if np.linalg.norm(bend) < 1e-6:  # straight limb: any plane through it (the axis least along u)
+        bend = np.cross(u, np.eye(3)[int(np.argmin(np.abs(u)))])
     bend /= np.linalg.norm(bend)
     a = (l1 * l1 - l2 * l2 + d * d) / (2 * d)
     h = np.sqrt(max(l1 * l1 - a * a, 0.0))
