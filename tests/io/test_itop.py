@@ -113,7 +113,7 @@ def test_other_sizes_scale_the_intrinsics_or_are_refused(tmp_path):
     write_itop(path, depth)
     seq = open_sequence(path)
     assert seq.intrinsics == INTRINSICS.scaled(0.25)
-    # the same point seen in the full and the quarter-size image back-projects to one place
+    # a quarter-size image: pixel centres scaled, so the principal point is not simply 160 / 4
     assert np.isclose(seq.intrinsics.cx, (160.0 + 0.5) / 4 - 0.5)
     path = tmp_path / "ITOP_odd_depth_map.h5"
     write_itop(path, np.full((2, 60, 100), 2.0))
