@@ -228,6 +228,43 @@ def test_nearest_inside_labels_match_scipy():
     assert (table[labels] == -1).all()
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_nearest_inside_on_random_silhouettes(seed):
+    from scipy import ndimage
+    rng = np.random.default_rng(seed)
+    m = (ndimage.uniform_filter(rng.random((45, 37)), 5) > 0.55).astype(np.uint8)
+    assert 0 < m.sum() < m.size
+    labels, table = nearest_inside(m)
+    near = table[labels]
+    assert m[near[..., 0], near[..., 1]].all()
+    assert (labels[m > 0] == np.arange(1, m.sum() + 1)).all()  # inside: its own label, row-major
+    dist = ndimage.distance_transform_edt(m == 0)
+    rr, cc = np.mgrid[0:45, 0:37]
+    # OpenCV's 3x3 mask approximates the Euclidean distance to within a pixel
+    assert np.abs(np.hypot(near[..., 0] - rr, near[..., 1] - cc) - dist).max() < 1.0
+
+
+@pytest.mark.parametrize("ds", [1, 2, 3])
+def test_silhouette_lowres_matches_its_definition(ds):
+    from scipy import ndimage
+    rng = np.random.default_rng(ds)
+    h, w = 31, 44
+    inside = np.zeros((h, w), np.uint8)
+    inside[6:25, 12:30] = rng.random((19, 18)) > 0.3
+    depth = np.where(rng.random((h, w)) > 0.15, 2000, 0).astype(np.uint16)
+    depth[inside > 0] = 1500
+    sil = silhouette_lowres(inside, depth, ds)
+    hh, ww = -(-h // ds), -(-w // ds)
+    fg = np.zeros((hh, ww), bool)
+    holes = np.zeros((hh, ww), bool)
+    vv, uu = np.nonzero(inside)
+    fg[vv // ds, uu // ds] = True
+    vv, uu = np.nonzero(depth == 0)
+    holes[vv // ds, uu // ds] = True
+    want = fg | (ndimage.binary_dilation(fg, np.ones((3, 3), bool)) & holes)
+    assert (sil.astype(bool) == want).all()
+
+
 def test_nearest_inside_on_the_bounding_box_only():
     m = np.zeros((60, 80), np.uint8)
     m[20:35, 30:38] = 1

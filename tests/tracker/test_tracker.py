@@ -105,3 +105,25 @@ def test_person_cut_off_by_the_image_bottom(seed):
                                       "left_elbow", "right_elbow", "left_hand", "right_hand")]
     err = np.linalg.norm(track.joints[:, upper] - seq.joints[:, upper], axis=-1)
     assert (err < 0.10).mean() > 0.9  # 0.99 measured; 0.46-0.48 when the legs were pulled into the image
+
+
+@pytest.mark.parametrize("timing", [False, True])
+def test_a_proposal_far_worse_at_its_check_is_dropped_there(timing):
+    from rangetrack.tracker.preprocess import preprocess
+
+    seq = arm_motion_sequence(frames=2)
+    cfg = TrackerConfig(timing=timing)
+    tr = Tracker(cfg, seq.intrinsics)
+    tr.step(seq.depth_mm[0], seq.mask[0])
+    fd = preprocess(seq.depth_mm[1], seq.mask[1], seq.intrinsics, cfg.max_points, cfg.silhouette_max_width,
+                    True, cfg.silhouette_dt_factor, cfg.silhouette_dt_margin)
+    x0 = tr._x + 0.05  # off the data: its energy is high
+    t = {} if timing else None
+    x_all, e_all = tr._optimize(x0, tr._x, fd, tr.scale, 5, t)
+    x_same, e_same = tr._optimize(x0, tr._x, fd, tr.scale, 5, t, check_iter=2, abort_energy=np.inf)
+    assert np.array_equal(x_all, x_same) and e_all == e_same  # no bound: the check changes nothing
+    x2, e2 = tr._optimize(x0, tr._x, fd, tr.scale, 2, t)
+    x_cut, e_cut = tr._optimize(x0, tr._x, fd, tr.scale, 5, t, check_iter=2, abort_energy=e2 - 1e-6)
+    assert e_cut == np.inf and np.array_equal(x_cut, x2)  # stopped after 2 iterations
+    x_on, e_on = tr._optimize(x0, tr._x, fd, tr.scale, 5, t, check_iter=2, abort_energy=e2 + 1e-6)
+    assert np.array_equal(x_on, x_all) and e_on == e_all  # passed its check: runs to the end

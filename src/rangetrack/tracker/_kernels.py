@@ -394,13 +394,15 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
              pairs, samp_idx, samp_coef, samp_n, samp_cap, inside_ds, labels_ds, table_ds, ds, dt_f, inside, depth_mm, z_rad,
              fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
-             do_links, do_collision, do_silhouette, do_zsurface, work):
+             do_links, do_collision, do_silhouette, do_zsurface, work, check_iter=-1, abort_energy=np.inf):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
     gradient step, cyclic projection; then the final correspondences.
 
     ``x`` (J, 3) is the start (moved in place to the result); ``work`` is the tuple of scratch
     arrays of :func:`make_work`.  Returns the final energy E = -G without log P(m)
-    (w_data * robust sum of squares + w_prior |x - x_prior|^2).
+    (w_data * robust sum of squares + w_prior |x - x_prior|^2).  Early rejection of a
+    proposal: if the energy after ``check_iter`` iterations exceeds ``abort_energy`` the loop
+    stops there and returns inf.
     """
     a, b, corr_cap, corr_t, corr_sdf, grad, hdiag, x_prev, vel, tmp_idx, tmp_coef, p0, p1, p2, p3 = work
     for j in range(x.shape[0]):
@@ -408,7 +410,9 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
             x_prev[j, d] = x[j, d]
     for it in range(n_iter):
         endpoints(x, cap_idx, cap_w, a, b)
-        correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
+        e = correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
+        if it == check_iter and w_data * e + w_prior * prior_energy(x, x_prior) > abort_energy:
+            return np.inf
         gradient(pts, a, b, cap_idx, cap_w, corr_cap, corr_t, corr_sdf, x, x_prior, w_data, w_prior,
                  grad, hdiag, tmp_idx, tmp_coef)
         momentum_step(x, x_prev, grad, hdiag, lam, gamma, vel)

@@ -85,6 +85,20 @@ class TrackerConfig:
     """Iterations for the reset proposal (m = 7), which starts far from the current pose (it is
     scheduled one frame in seven; tuning set with 2 reset orientations: 12 -> 0.831,
     20 -> 0.837, 25 -> 0.827 mean accuracy)."""
+    proposal_check_iteration: int = 3
+    """A jump proposal whose energy (on its points) after this many iterations exceeds the
+    smooth update's by more than ``proposal_abort_margin`` per point is dropped there (-1:
+    never).  On the 15-sequence tuning split, after 3 of their 5 iterations 70% of the arm and
+    limb proposals were more than 0.1 per point worse, and 1 of the 140 that won was among them
+    (after 2 iterations: 74%, and 4 of the winners).  Large tuning set, mean of 7 replicates:
+    0.849 (after 2: 0.847) against 0.853 without the check, for 462 against 424 fps."""
+    reset_check_iteration: int = 10
+    """The same check for the reset proposal, after this many of its iterations (it starts far
+    from the data and closes in slowly: after 10 iterations 90% of the resets were more than
+    0.1 per point worse, and 1 of the 13 that won)."""
+    proposal_abort_margin: float | None = 0.1
+    """Energy margin per point of the early rejection above (w_data = 1250 / m^2: 0.1 is the
+    energy of a point 9 mm off its capsule); None: every proposal runs all its iterations."""
     proposal_point_stride: int = 2
     """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40

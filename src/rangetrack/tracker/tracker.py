@@ -165,9 +165,11 @@ class Tracker:
 
     # ------------------------------------------------------------------ optimisation
     def _optimize(self, x0: np.ndarray, x_prior: np.ndarray, fd: FrameData, scale: float, n_iter: int,
-                  timings: dict | None, points: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+                  timings: dict | None, points: np.ndarray | None = None, check_iter: int = -1,
+                  abort_energy: float = np.inf) -> tuple[np.ndarray, float]:
         """Run the 3-step loop from ``x0`` on ``points`` (default all of the frame's); return
-        the pose and its energy (-G without log P(m)) on those points."""
+        the pose and its energy (-G without log P(m)) on those points.  If the energy after
+        ``check_iter`` iterations exceeds ``abort_energy``, stop there and return inf."""
         c = self.config
         pts = fd.points if points is None else points
         z_rad = max(1, int(round(c.zsurface_window * fd.inside.shape[1] / 320.0)))
@@ -184,12 +186,14 @@ class Tracker:
                 fd.ds, fd.dt_factor, fd.inside, fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
                 c.relaxation, c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, c.zsurface_tolerance,
                 c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
-                True, c.self_collision, c.silhouette, c.zsurface, self._work,
+                True, c.self_collision, c.silhouette, c.zsurface, self._work, check_iter, abort_energy,
             )
             return x, float(e)
-        return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings)
+        return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings, check_iter,
+                                       abort_energy)
 
-    def _optimize_timed(self, x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings) -> float:
+    def _optimize_timed(self, x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings, check_iter,
+                        abort_energy) -> float:
         """The same loop as :func:`_kernels.optimize`, stage by stage, timing each stage."""
         c = self.config
         k = self.intrinsics
@@ -202,10 +206,12 @@ class Tracker:
             return t1
 
         t = perf_counter()
-        for _ in range(n_iter):
+        for it in range(n_iter):
             K.endpoints(x, self._cap_idx, self._cap_w, a, b)
-            K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
+            e = K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
             t = tick("correspondence", t)
+            if it == check_iter and self._w_data * e + self._w_prior * K.prior_energy(x, xp) > abort_energy:
+                return np.inf
             K.gradient(pts, a, b, self._cap_idx, self._cap_w, cc, ct, cs, x, xp, self._w_data, self._w_prior,
                        grad, hdiag, ti, tc)
             K.momentum_step(x, x_prev, grad, hdiag, c.step_size, c.momentum, vel)
@@ -409,12 +415,22 @@ class Tracker:
                     conf = float(np.clip(g[:, 4].mean(), 1e-6, 1.0))
                     candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, g),
                                        self._apply_detections(prev, g), math.log(c.jump_probability * conf)))
-            # proposals are optimised on every other point (half the cost), then scored on all
-            sub = fd.points[:: c.proposal_point_stride]
+            # proposals are optimised on every other point (half the cost), then scored on all;
+            # one still far worse than the smooth update after a few iterations is dropped there
+            sub = np.ascontiguousarray(fd.points[:: c.proposal_point_stride])
             radii = self._radii * self._scale
+            abort = np.inf
+            if candidates and c.proposal_abort_margin is not None:
+                e0 = K.energy(x, prev, sub, self._cap_idx, self._cap_w, radii, c.outlier_distance,
+                              c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
+                abort = e0 + c.proposal_abort_margin * len(sub)
             for m, start, prior, logp in candidates:
-                n_it = c.reset_iterations if m == N_PROPOSALS else c.proposal_iterations
-                xm, _ = self._optimize(start, prior, fd, self._scale, n_it, None, sub)
+                reset = m == N_PROPOSALS
+                n_it = c.reset_iterations if reset else c.proposal_iterations
+                check = c.reset_check_iteration if reset else c.proposal_check_iteration
+                xm, e_sub = self._optimize(start, prior, fd, self._scale, n_it, None, sub, check, abort)
+                if not np.isfinite(e_sub):
+                    continue
                 em = K.energy(xm, np.ascontiguousarray(prior), fd.points, self._cap_idx, self._cap_w, radii,
                               c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
                 g = -em + logp
