@@ -1,6 +1,7 @@
 """Render a large tuning set: many short sequences of the benchmark's tuning motions.
 
-Usage: ``python benchmarks/make_tune_set.py [OUT_DIR] [--per-motion 6] [--frames 150]``
+Usage: ``python benchmarks/make_tune_set.py [OUT_DIR] [--per-motion 6] [--frames 150]
+[--walk-yaws DEG ...]``
 
 The tracker's accuracy on one sequence swings by +-0.1 between near-identical configurations
 (a handful of track losses decide it), so tuning on the 15 sequences of ``tune/`` alone still
@@ -8,6 +9,11 @@ follows noise.  This set holds ``--per-motion`` sequences of every motion of the
 ``tune/`` split (never a motion of ``test/``), each with its own seed (subject, speed, camera,
 scene, noise), one in three by the ToF sensor or at 640x480.  Write it into ``OUT_DIR/tune`` and
 run ``python benchmarks/tune_tracker.py OUT_DIR``.
+
+``--walk-yaws`` renders, instead, the tuning walk turned by each of the given angles about the
+vertical (``--per-motion`` sequences each; 90: across the view, seen side-on), where the
+benchmark's walks all come towards the camera: the walks that start side-on are the ones whose
+facing direction is ambiguous to a front-back symmetric body.
 """
 
 from __future__ import annotations
@@ -17,19 +23,24 @@ import argparse
 from rangetrack.synth.benchmark import BENCHMARK, BenchmarkItem, write_benchmark
 
 
-def items(per_motion: int, frames: int) -> list[BenchmarkItem]:
+def items(per_motion: int, frames: int, walk_yaws: list[float] | None = None) -> list[BenchmarkItem]:
     motions = sorted({b.motion for b in BENCHMARK if b.split == "tune"})
+    yaws = [0.0]
+    if walk_yaws:
+        motions = [m for m in motions if m.startswith("cmu_")]
+        yaws = walk_yaws
     out = []
-    for i, motion in enumerate(motions):
+    for i, (motion, yaw) in enumerate((m, y) for m in motions for y in yaws):
         for k in range(per_motion):
-            seed = 5000 + 100 * i + k
+            seed = (5000 if not walk_yaws else 7000) + 100 * i + k
             if k % 3 == 1:
                 sensor, size = "tof", (176, 144)
             elif k % 6 == 2:
                 sensor, size = "kinect", (640, 480)
             else:
                 sensor, size = "kinect", (320, 240)
-            out.append(BenchmarkItem("tune", motion, seed, sensor=sensor, resolution=size, frames=frames))
+            out.append(BenchmarkItem("tune", motion, seed, sensor=sensor, resolution=size, frames=frames,
+                                     yaw_deg=float(yaw)))
     return out
 
 
@@ -39,8 +50,10 @@ def main() -> None:
     ap.add_argument("--per-motion", type=int, default=6)
     ap.add_argument("--frames", type=int, default=150)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--walk-yaws", type=float, nargs="*", metavar="DEG")
     args = ap.parse_args()
-    entries = write_benchmark(args.out_dir, workers=args.workers, items=items(args.per_motion, args.frames))
+    entries = write_benchmark(args.out_dir, workers=args.workers,
+                              items=items(args.per_motion, args.frames, args.walk_yaws))
     print(f"{args.out_dir}: {len(entries)} sequences, {sum(e['frames'] for e in entries)} frames")
 
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from rangetrack.body import MODEL_JOINT_NAMES, arm_proposal, default_body_model, reset_pose
+from rangetrack.body import MODEL_JOINT_NAMES, arm_proposal, default_body_model, reset_pose, trunk_twist
 from rangetrack.body._kernels import capsule_capsule_distance, capsule_signed_distance
 
 
@@ -80,3 +80,21 @@ def test_reset_and_arm_proposals_keep_link_lengths():
 
 def idx_of(name):
     return MODEL_JOINT_NAMES.index(name)
+
+
+def test_trunk_twist_of_turned_and_exchanged_hips():
+    body = default_body_model()
+    x = reset_pose(body, np.array([0.0, 0.0, 3.0]), 1.0)
+    assert trunk_twist(x) == pytest.approx(1.0)
+    ji = {n: i for i, n in enumerate(MODEL_JOINT_NAMES)}
+    legs = [ji[f"{s}_{n}"] for n in ("hip", "knee", "foot", "toe") for s in ("left", "right")]
+    mid = 0.5 * (x[ji["left_hip"]] + x[ji["right_hip"]])
+    for deg in (45.0, 135.0):  # the legs turned about the (vertical) spine through the mid-hip
+        a = np.deg2rad(deg)
+        rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+        y = x.copy()
+        y[legs] = (x[legs] - mid) @ rot.T + mid
+        assert trunk_twist(y) == pytest.approx(np.cos(a), abs=0.01)  # the spine leans a little
+    y = x.copy()
+    y[legs] = x[[legs[k ^ 1] for k in range(len(legs))]]  # left and right legs exchanged
+    assert trunk_twist(y) == pytest.approx(-1.0)

@@ -147,3 +147,13 @@ def test_points_are_the_canonical_definition():
     P = POINT_INDEX
     assert pts[:, P["torso"]] == pytest.approx(0.5 * (pts[:, P["neck"]] + pts[:, P["pelvis"]]))
     assert pts[:, P["pelvis"]] == pytest.approx(0.5 * (pts[:, P["left_hip"]] + pts[:, P["right_hip"]]))
+
+
+def test_yaw_turns_the_subject_side_on():
+    side = make_sequence("wave", frames=2, seed=3, sensor="kinect", resolution=(160, 120), yaw_deg=90.0)
+    j = side.joints[0]
+    ls, rs = j[JOINT_INDEX["left_shoulder"]], j[JOINT_INDEX["right_shoulder"]]
+    assert abs(ls[2] - rs[2]) > 0.25 and abs(ls[0] - rs[0]) < 0.15  # shoulders along the view
+    item = BENCHMARK[0]
+    assert "yaw" not in item.name and type(item)(item.split, item.motion, item.seed, yaw_deg=-60).name.endswith(
+        "_yaw-60_kinect")

@@ -9,6 +9,7 @@ from .model import (
     build_body_model,
     default_body_model,
     reset_pose,
+    trunk_twist,
 )
 
 __all__ = [
@@ -20,4 +21,5 @@ __all__ = [
     "build_body_model",
     "default_body_model",
     "reset_pose",
+    "trunk_twist",
 ]

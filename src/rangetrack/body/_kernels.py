@@ -123,3 +123,32 @@ def body_axes(joints, lsh, rsh, lhip, rhip, neck, out):
     out[2, 0] = out[0, 1] * out[1, 2] - out[0, 2] * out[1, 1]
     out[2, 1] = out[0, 2] * out[1, 0] - out[0, 0] * out[1, 2]
     out[2, 2] = out[0, 0] * out[1, 1] - out[0, 1] * out[1, 0]
+
+
+@numba.njit(cache=True)
+def trunk_twist_cos(joints, lsh, rsh, lhip, rhip, neck):
+    """Cosine of the twist between the shoulders' and the hips' left-right lines, both taken
+    perpendicular to the spine (neck minus mid-hip); 1 when the pelvis faces where the chest
+    does, -1 when it faces the opposite way (anatomically impossible)."""
+    s0 = joints[neck, 0] - 0.5 * (joints[lhip, 0] + joints[rhip, 0])
+    s1 = joints[neck, 1] - 0.5 * (joints[lhip, 1] + joints[rhip, 1])
+    s2 = joints[neck, 2] - 0.5 * (joints[lhip, 2] + joints[rhip, 2])
+    n = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+    if n < 1e-9:
+        return 1.0
+    s0, s1, s2 = s0 / n, s1 / n, s2 / n
+    a0 = joints[lsh, 0] - joints[rsh, 0]
+    a1 = joints[lsh, 1] - joints[rsh, 1]
+    a2 = joints[lsh, 2] - joints[rsh, 2]
+    b0 = joints[lhip, 0] - joints[rhip, 0]
+    b1 = joints[lhip, 1] - joints[rhip, 1]
+    b2 = joints[lhip, 2] - joints[rhip, 2]
+    da = a0 * s0 + a1 * s1 + a2 * s2
+    db = b0 * s0 + b1 * s1 + b2 * s2
+    a0, a1, a2 = a0 - da * s0, a1 - da * s1, a2 - da * s2
+    b0, b1, b2 = b0 - db * s0, b1 - db * s1, b2 - db * s2
+    na = np.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    nb = np.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+    if na < 1e-9 or nb < 1e-9:
+        return 1.0
+    return (a0 * b0 + a1 * b1 + a2 * b2) / (na * nb)

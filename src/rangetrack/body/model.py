@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ._kernels import body_axes, capsule_capsule_distance
+from ._kernels import body_axes, capsule_capsule_distance, trunk_twist_cos
 from ..joints import JOINT_NAMES
 
 #: The model's joints: the 15 canonical ones, then the toe tips (the feet point forward, which no
@@ -386,6 +386,19 @@ def body_frame(joints: np.ndarray) -> np.ndarray:
     body_axes(np.ascontiguousarray(joints, dtype=np.float64), JI["left_shoulder"], JI["right_shoulder"],
               JI["left_hip"], JI["right_hip"], JI["neck"], out)
     return out
+
+
+def trunk_twist(joints: np.ndarray) -> float:
+    """Cosine of the angle between the shoulders' and the hips' left-right directions about the
+    spine: 1 untwisted, below 0 the pelvis turned more than 90 degrees from the chest (beyond
+    any person's reach; a track whose legs, or arms, have exchanged sides).
+
+    Parameters
+    ----------
+    joints : ndarray (15, 3) or (J, 3), camera frame, metres
+    """
+    return float(trunk_twist_cos(np.ascontiguousarray(joints, dtype=np.float64), JI["left_shoulder"],
+                                 JI["right_shoulder"], JI["left_hip"], JI["right_hip"], JI["neck"]))
 
 
 #: The arm configurations of the jump library, as (elbow, hand) directions in body axes

@@ -34,10 +34,12 @@ class BenchmarkItem:
     sensor: str = "kinect"
     resolution: tuple = (320, 240)
     frames: int = 300
+    yaw_deg: float = 0.0
 
     @property
     def name(self) -> str:
-        return f"{self.motion}_s{self.seed}_{self.sensor}"
+        yaw = f"_yaw{self.yaw_deg:+.0f}" if self.yaw_deg else ""
+        return f"{self.motion}_s{self.seed}{yaw}_{self.sensor}"
 
 
 BENCHMARK: tuple[BenchmarkItem, ...] = (
@@ -71,10 +73,12 @@ BENCHMARK: tuple[BenchmarkItem, ...] = (
 
 def _make_one(item: BenchmarkItem, out_dir: str) -> dict:
     seq = make_sequence(item.motion, frames=item.frames, seed=item.seed, sensor=item.sensor,
-                        resolution=item.resolution)  # fmt: skip
+                        resolution=item.resolution, yaw_deg=item.yaw_deg)  # fmt: skip
     rel = f"{item.split}/{item.name}.npz"
     save_sequence_npz(seq, Path(out_dir) / rel)
     entry = asdict(item)
+    if not item.yaw_deg:
+        del entry["yaw_deg"]  # the manifest of sets without turned motions stays as it was
     procedural = PROCEDURAL.get(item.motion)
     entry.update(name=item.name, file=rel, frames=len(seq), resolution=list(item.resolution),
                  kind="procedural" if procedural else "mocap",

@@ -44,6 +44,7 @@ def make_sequence(
     fps: float = 30.0,
     progress: bool = False,
     max_approach_m: float = 2.0,
+    yaw_deg: float = 0.0,
 ) -> ArraySequence:
     """Render a synthetic depth sequence with ground truth.
 
@@ -62,6 +63,9 @@ def make_sequence(
         a longer path is kept only for its last ``max_approach_m`` of approach: the camera is
         placed before the path's near end, and a long walk would otherwise start beyond a depth
         camera's working range (5-8 m for the CMU walks).
+    yaw_deg : float, degrees. The motion is turned about the vertical axis by this angle, on
+        top of the seeded turn of up to +-10 degrees (90: a walk towards the camera becomes a
+        walk across its view, seen side-on).
 
     Returns
     -------
@@ -89,7 +93,7 @@ def make_sequence(
         points = _last_approach(points, max_approach_m)[: int(frames)]
     else:
         points = motion_points(motion, bvh, int(frames), fps, rng, subject.height)
-    points = _turn(points, rng.uniform(-10.0, 10.0))
+    points = _turn(points, rng.uniform(-10.0, 10.0) + yaw_deg)
     body_kinds, body_params = body_primitives(points, subject)
     pose = place_camera(points, model.intrinsics, model.width, model.height, rng)
     scene = Scene.random(points, rng, camera_z=float(pose.centre_world[2]))

@@ -30,6 +30,16 @@ class TrackerConfig:
     the limb nearest to the largest cluster of unexplained points is bent to reach into it
     (:mod:`rangetrack.tracker.unexplained`), kept if the objective improves."""
 
+    twist_cos_min: float | None = 0.0
+    """Beyond the paper: the pelvis may turn at most this far from the chest (cosine of the
+    angle about the spine between the hips' and the shoulders' left-right lines; 0: 90 degrees,
+    beyond a person's reach; the benchmark's ground truth never goes below 0.55).  A twisted
+    candidate wins a frame, or an acquisition, only if every candidate is twisted: seen side-on,
+    a track whose legs have exchanged sides fits as well as the right one.  Walks across the
+    view (``benchmarks/make_tune_set.py out/tune_yaw --per-motion 3 --walk-yaws -90 -60 60 90``,
+    12 sequences, 2 replicates): 0.517, 0.485 -> 0.541, 0.493 mean accuracy; large tuning set,
+    7 replicates: 0.849 -> 0.848 (no change).  None: no check."""
+
     # --- data ---
     max_points: int = 400
     """Upper bound on the foreground points used per frame (grid subsampling, deterministic)."""

@@ -9,7 +9,7 @@ from time import perf_counter
 
 import numpy as np
 
-from ..body import arm_proposal, default_body_model, reset_pose
+from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
 from ..body.model import RESET_ROTATIONS
 from ..body.model import BodyModel
 from ..camera import Intrinsics
@@ -329,6 +329,11 @@ class Tracker:
         hi = min(c.scale_max, self._scale0 * (1.0 + c.scale_drift))
         self._scale = min(max(s, lo), hi)
 
+    def _feasible(self, x: np.ndarray) -> bool:
+        """False for a trunk twisted beyond ``twist_cos_min`` (anatomically impossible)."""
+        c = self.config
+        return c.twist_cos_min is None or trunk_twist(x) >= c.twist_cos_min
+
     # ------------------------------------------------------------------ the step
     def step(self, depth_mm: np.ndarray, mask: np.ndarray, detections=None) -> Pose:
         """Track one frame.
@@ -369,19 +374,21 @@ class Tracker:
             # several placements of the reset pose (top at the silhouette's top or centroid at the
             # points' centroid; nearer or farther: data only pull what lies within the outlier
             # distance), for each candidate scale; keep the best
-            best_x, best_g, best_m, best_h = None, -np.inf, 0, 1.0
+            # (a feasible pose, i.e. one with an untwisted trunk, before any other)
+            best_x, best_g, best_m, best_h, best_ok = None, -np.inf, 0, 1.0, False
             for h in self._initial_scales(fd):
                 for top, dz in ((True, 0.0), (True, -0.08), (True, 0.08), (False, 0.0)):
                     x0 = self._reset_on(fd, h, top=top, dz=dz * h)
                     x, e = self._optimize(x0, x0, fd, h, c.init_iterations, stage)
-                    if -e + self._logp0 > best_g:
-                        best_x, best_g, best_h = x, -e + self._logp0, h
+                    ok = self._feasible(x)
+                    if (ok, -e + self._logp0) > (best_ok, best_g):
+                        best_x, best_g, best_h, best_ok = x, -e + self._logp0, h, ok
             self._scale = self._scale0 = best_h
             self._lost = False
         else:
             prev = self._x
             x, e = self._optimize(prev, prev, fd, self._scale, c.iterations, stage)
-            best_x, best_g, best_m = x, -e + self._logp0, 0
+            best_x, best_g, best_m, best_ok = x, -e + self._logp0, 0, self._feasible(x)
             tp = perf_counter()
             candidates = []
             if c.jumps and c.limb_proposals:
@@ -434,8 +441,9 @@ class Tracker:
                 em = K.energy(xm, np.ascontiguousarray(prior), fd.points, self._cap_idx, self._cap_w, radii,
                               c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
                 g = -em + logp
-                if g > best_g:
-                    best_x, best_g, best_m = xm, g, m
+                ok = self._feasible(xm)
+                if (ok, g) > (best_ok, best_g):
+                    best_x, best_g, best_m, best_ok = xm, g, m, ok
             if candidates:
                 timings["proposals"] = perf_counter() - tp
         self._x = best_x
