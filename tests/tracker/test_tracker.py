@@ -127,3 +127,14 @@ def test_a_proposal_far_worse_at_its_check_is_dropped_there(timing):
     assert e_cut == np.inf and np.array_equal(x_cut, x2)  # stopped after 2 iterations
     x_on, e_on = tr._optimize(x0, tr._x, fd, tr.scale, 5, t, check_iter=2, abort_energy=e2 + 1e-6)
     assert np.array_equal(x_on, x_all) and e_on == e_all  # passed its check: runs to the end
+
+
+def test_a_check_no_proposal_fails_changes_nothing():
+    seq = arm_motion_sequence(frames=9, arm_forward=True)
+    off = track_sequence(seq, TrackerConfig(proposal_abort_margin=None))
+    never = track_sequence(seq, TrackerConfig(proposal_abort_margin=1e9))
+    assert np.array_equal(off.joints, never.joints) and np.array_equal(off.proposal, never.proposal)
+    assert (off.proposal > 0).any()  # a proposal wins a frame here
+    # with a margin that rejects everything, only the smooth update (or the reset at acquisition) wins
+    strict = track_sequence(seq, TrackerConfig(proposal_abort_margin=-1e9))
+    assert set(strict.proposal.tolist()) == {0}

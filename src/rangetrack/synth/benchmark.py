@@ -38,7 +38,7 @@ class BenchmarkItem:
 
     @property
     def name(self) -> str:
-        yaw = f"_yaw{self.yaw_deg:+.0f}" if self.yaw_deg else ""
+        yaw = f"_yaw{self.yaw_deg:+g}" if self.yaw_deg else ""
         return f"{self.motion}_s{self.seed}{yaw}_{self.sensor}"
 
 

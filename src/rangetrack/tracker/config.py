@@ -31,14 +31,17 @@ class TrackerConfig:
     (:mod:`rangetrack.tracker.unexplained`), kept if the objective improves."""
 
     twist_cos_min: float | None = 0.0
-    """Beyond the paper: the pelvis may turn at most this far from the chest (cosine of the
+    """With ``jumps``, beyond the paper: the pelvis may turn at most this far from the chest (cosine of the
     angle about the spine between the hips' and the shoulders' left-right lines; 0: 90 degrees,
     beyond a person's reach; the benchmark's ground truth never goes below 0.55).  A twisted
     candidate wins a frame, or an acquisition, only if every candidate is twisted: seen side-on,
     a track whose legs have exchanged sides fits as well as the right one.  Walks across the
     view (``benchmarks/make_tune_set.py out/tune_yaw --per-motion 3 --walk-yaws -90 -60 60 90``,
     12 sequences, 2 replicates): 0.517, 0.485 -> 0.541, 0.493 mean accuracy; large tuning set,
-    7 replicates: 0.849 -> 0.848 (no change).  None: no check."""
+    7 replicates: 0.849 -> 0.848 (no change).  A twisted smooth update loses to any untwisted
+    proposal that has passed its early check (``proposal_abort_margin``): that check is what
+    bounds how much worse a replacement may fit (both figures were measured with it on).  None:
+    no check."""
 
     # --- data ---
     max_points: int = 400
@@ -101,14 +104,17 @@ class TrackerConfig:
     never).  On the 15-sequence tuning split, after 3 of their 5 iterations 70% of the arm and
     limb proposals were more than 0.1 per point worse, and 1 of the 140 that won was among them
     (after 2 iterations: 74%, and 4 of the winners).  Large tuning set, mean of 7 replicates:
-    0.849 (after 2: 0.847) against 0.853 without the check, for 462 against 424 fps."""
+    0.849 (after 2: 0.847) against 0.853 without the check; 320x240 ``full``: 424 -> 462-495
+    fps (benchmarks/bench_tracker.py).  A check at or past the proposal's last iteration never
+    happens."""
     reset_check_iteration: int = 10
     """The same check for the reset proposal, after this many of its iterations (it starts far
     from the data and closes in slowly: after 10 iterations 90% of the resets were more than
     0.1 per point worse, and 1 of the 13 that won)."""
     proposal_abort_margin: float | None = 0.1
     """Energy margin per point of the early rejection above (w_data = 1250 / m^2: 0.1 is the
-    energy of a point 9 mm off its capsule); None: every proposal runs all its iterations."""
+    energy of a point 9 mm off its capsule); None: every proposal runs all its iterations (and
+    the ``twist_cos_min`` preference is unbounded)."""
     proposal_point_stride: int = 2
     """Proposals are optimised on every n-th point (they are scored on all points)."""
     init_iterations: int = 40

@@ -330,9 +330,10 @@ class Tracker:
         self._scale = min(max(s, lo), hi)
 
     def _feasible(self, x: np.ndarray) -> bool:
-        """False for a trunk twisted beyond ``twist_cos_min`` (anatomically impossible)."""
+        """False for a trunk twisted beyond ``twist_cos_min`` (anatomically impossible); always
+        True without ``jumps`` (the check chooses between candidates: part of the jumps)."""
         c = self.config
-        return c.twist_cos_min is None or trunk_twist(x) >= c.twist_cos_min
+        return not c.jumps or c.twist_cos_min is None or trunk_twist(x) >= c.twist_cos_min
 
     # ------------------------------------------------------------------ the step
     def step(self, depth_mm: np.ndarray, mask: np.ndarray, detections=None) -> Pose:
@@ -388,7 +389,7 @@ class Tracker:
         else:
             prev = self._x
             x, e = self._optimize(prev, prev, fd, self._scale, c.iterations, stage)
-            best_x, best_g, best_m, best_ok = x, -e + self._logp0, 0, self._feasible(x)
+            best_x, best_g, best_m = x, -e + self._logp0, 0
             tp = perf_counter()
             candidates = []
             if c.jumps and c.limb_proposals:
@@ -427,6 +428,7 @@ class Tracker:
             sub = np.ascontiguousarray(fd.points[:: c.proposal_point_stride])
             radii = self._radii * self._scale
             abort = np.inf
+            best_ok = bool(candidates) and self._feasible(x)  # (nothing to choose from otherwise)
             if candidates and c.proposal_abort_margin is not None:
                 e0 = K.energy(x, prev, sub, self._cap_idx, self._cap_w, radii, c.outlier_distance,
                               c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
