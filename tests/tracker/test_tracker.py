@@ -131,10 +131,17 @@ def test_a_proposal_far_worse_at_its_check_is_dropped_there(timing):
 
 def test_a_check_no_proposal_fails_changes_nothing():
     seq = arm_motion_sequence(frames=9, arm_forward=True)
-    off = track_sequence(seq, TrackerConfig(proposal_abort_margin=None))
-    never = track_sequence(seq, TrackerConfig(proposal_abort_margin=1e9))
-    assert np.array_equal(off.joints, never.joints) and np.array_equal(off.proposal, never.proposal)
-    assert (off.proposal > 0).any()  # a proposal wins a frame here
+    # a true detection of the right hand each frame, with P(m > 0) high: detections win frames
+    cfg = TrackerConfig(jump_probability=0.9)
+
+    def run(margin):
+        tr = Tracker(cfg.with_(proposal_abort_margin=margin), seq.intrinsics)
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t], detections=[[8, *seq.joints[t, 8], 1.0]])
+                 for t in range(len(seq))]
+        return np.array([p.joints for p in poses]), [p.proposal for p in poses]
+
+    off, never, strict = run(None), run(1e9), run(-1e9)
+    assert np.array_equal(off[0], never[0]) and off[1] == never[1]
+    assert any(m > 0 for m in off[1])
     # with a margin that rejects everything, only the smooth update (or the reset at acquisition) wins
-    strict = track_sequence(seq, TrackerConfig(proposal_abort_margin=-1e9))
-    assert set(strict.proposal.tolist()) == {0}
+    assert set(strict[1]) == {0}

@@ -149,9 +149,12 @@ class TrackerConfig:
     zsurface_window: int = 1
     """The observed depth of a model point is the nearest foreground depth within this many
     pixels of its pixel (a single noisy or mixed pixel is no evidence of free space)."""
-    zsurface_max_push: float = 0.3
+    zsurface_max_push: float = 0.15
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
-    show the person (masks spill onto the background at their edges) and does not push (metres)."""
+    show the person (masks spill onto the background at their edges) and does not push (metres).
+    Large tuning set, mean of 7 replicates: 0.10 -> 0.858, 0.15 -> 0.870, 0.20 -> 0.863,
+    0.30 -> 0.848 mean accuracy; 15-sequence tune split (2 replicates) 0.850 / 0.859 at 0.30 ->
+    0.867 / 0.863 at 0.15; walks across the view 0.541 / 0.493 -> 0.519 / 0.532."""
 
     silhouette_dt_factor: int = 1
     """The nearest-pixel distance transform of the silhouette is computed this many times
