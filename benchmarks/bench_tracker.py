@@ -1,6 +1,6 @@
 """Speed of the tracker: fps and per-stage milliseconds of ``full`` and ``aicp``, one thread.
 
-Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K]``
+Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K] [--rounds R]``
        ``python benchmarks/bench_tracker.py [SET_DIR] --ablation [--split test]``
 
 ``--ablation`` prints instead the accuracy of the 8 combinations of Z-surface, silhouette and
@@ -10,7 +10,10 @@ SET_DIR is a benchmark set of ``rangetrack synth --benchmark`` (its ``test/`` se
 used; default ``out/bench``).  When it is absent, a few sequences are rendered with
 ``make_sequence``.  Every sequence is tracked at 320x240, 160x120 and 640x480: sequences of
 another size are resampled (nearest neighbour, intrinsics scaled), which keeps the person and
-the mask but not the sensor's noise pattern at that resolution.
+the mask but not the sensor's noise pattern at that resolution.  At each resolution the two
+variants are timed alternately ``--rounds`` times (the machine's speed drifts by 10-30% over a
+minute): each fps is the median of its rounds, and the full / aicp ratio the median of the
+rounds' ratios.
 """
 
 from __future__ import annotations
@@ -58,21 +61,22 @@ def load_set(path: str, count: int, frames: int) -> list[ArraySequence]:
     return [make_sequence(m, frames=frames, seed=9000 + i, resolution=(320, 240)) for i, m in enumerate(motions)]
 
 
-def measure(seqs, cfg) -> tuple[float, dict]:
-    first = seqs[0].frame(0)
-    warm_up(cfg, seqs[0].intrinsics, first.depth_mm, first.mask)
+def fps_of(seqs, cfg) -> tuple[float, float]:
+    """Frames per second of tracking ``seqs`` whole: of the thread's CPU time, and wall clock."""
     n = 0
     t0, c0 = time.perf_counter(), time.thread_time()
     for s in seqs:
         track_sequence(s, cfg)
         n += len(s)
-    fps_wall = n / (time.perf_counter() - t0)
-    fps = n / (time.thread_time() - c0)
+    return n / (time.thread_time() - c0), n / (time.perf_counter() - t0)
+
+
+def stages_of(seqs, cfg) -> dict:
+    """Mean milliseconds per frame of each stage (instrumented pass)."""
     poses = []
     for s in seqs:
         track_sequence(s, cfg.with_(timing=True), poses=poses)
-    stages = {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
-    return fps, fps_wall, stages
+    return {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
 
 
 def ablation(set_dir: str, split: str) -> None:
@@ -103,6 +107,7 @@ def main() -> None:
     ap.add_argument("set_dir", nargs="?", default="out/bench")
     ap.add_argument("--frames", type=int, default=120, help="frames per sequence")
     ap.add_argument("--sequences", type=int, default=4, help="number of sequences")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating timing rounds of full and aicp")
     ap.add_argument("--ablation", action="store_true", help="print the 8-way ablation of accuracy instead")
     ap.add_argument("--split", default="test", help="split of the set for --ablation (default test)")
     args = ap.parse_args()
@@ -113,20 +118,33 @@ def main() -> None:
     base = load_set(args.set_dir, args.sequences, args.frames)
     print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores at the start; "
           f"{sum(map(len, base))} frames per run")
-    print("fps: frames per second of the tracking thread's CPU time (wall-clock fps in brackets,")
-    print("which other processes on a shared machine lower); stage ms: wall clock, instrumented pass")
+    print("fps: frames per second of the tracking thread's CPU time, median of the rounds (in brackets:")
+    print("wall clock, which other processes on a shared machine lower; the rounds' range); stage ms:")
+    print("wall clock, instrumented pass")
     print("| resolution | variant | fps | " + " | ".join(f"{s} ms" for s in STAGES) + " |")
     print("|---|---|---|" + "---|" * len(STAGES))
-    results = {}
+    results, ratios = {}, {}
+    variants = {name: TrackerConfig.preset(name) for name in ("full", "aicp")}
     for size in RESOLUTIONS:
         seqs = [resample(s, size) for s in base]
-        for name in ("full", "aicp"):
-            fps, fps_wall, st = measure(seqs, TrackerConfig.preset(name))
+        first = seqs[0].frame(0)
+        for cfg in variants.values():
+            warm_up(cfg, seqs[0].intrinsics, first.depth_mm, first.mask)
+        rounds = {name: [] for name in variants}
+        for _ in range(max(1, args.rounds)):
+            for name, cfg in variants.items():
+                rounds[name].append(fps_of(seqs, cfg))
+        ratios[size] = float(np.median([f[0] / a[0] for f, a in zip(rounds["full"], rounds["aicp"])]))
+        for name, cfg in variants.items():
+            fps = float(np.median([r[0] for r in rounds[name]]))
+            fps_wall = float(np.median([r[1] for r in rounds[name]]))
+            lo, hi = min(r[0] for r in rounds[name]), max(r[0] for r in rounds[name])
             results[(size, name)] = fps
-            print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} ({fps_wall:.0f}) | "
+            st = stages_of(seqs, cfg)
+            print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} ({fps_wall:.0f}; {lo:.0f}-{hi:.0f}) | "
                   + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
-    r = results[((320, 240), "full")] / results[((320, 240), "aicp")]
-    print(f"# full / aicp speed at 320x240: {r:.2f}")
+    print(f"# full / aicp speed at 320x240: {ratios[(320, 240)]:.2f} (median of {max(1, args.rounds)} alternating "
+          "rounds)")
     t_small = 1 / results[((160, 120), "full")]
     t_large = 1 / results[((640, 480), "full")]
     print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
