@@ -5,6 +5,7 @@ import pytest
 
 from rangetrack.errors import InputError
 from rangetrack.evaluation.metrics import accuracy, joint_errors
+from rangetrack.joints import JOINT_INDEX
 from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
 
 from .render import arm_motion_sequence
@@ -145,3 +146,24 @@ def test_a_check_no_proposal_fails_changes_nothing():
     assert any(m > 0 for m in off[1])
     # with a margin that rejects everything, only the smooth update (or the reset at acquisition) wins
     assert set(strict[1]) == {0}
+
+
+def test_a_candidate_with_the_legs_on_the_wrong_sides_does_not_win():
+    seq = arm_motion_sequence(frames=3)
+    lh, rh = JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]
+
+    def second_frame(twist_cos_min):
+        # detections favoured by P(m): each hip where the other one is (its leg moves with it);
+        # the group of both exchanges the legs, which fits the (symmetric) points as well
+        tr = Tracker(TrackerConfig(jump_probability=0.9, twist_cos_min=twist_cos_min), seq.intrinsics)
+        tr.step(seq.depth_mm[0], seq.mask[0])
+        x = tr._x
+        det = [[lh, *x[rh], 1.0], [rh, *x[lh], 1.0]]
+        return tr.step(seq.depth_mm[1], seq.mask[1], detections=det)
+
+    from rangetrack.body import trunk_twist
+
+    unchecked = second_frame(None)
+    assert unchecked.proposal == 8 and trunk_twist(unchecked.model_joints) < 0  # the swap wins
+    checked = second_frame(0.0)
+    assert trunk_twist(checked.model_joints) > 0.9

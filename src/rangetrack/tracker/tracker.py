@@ -11,7 +11,7 @@ import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
 from ..body.model import RESET_ROTATIONS
-from ..body.model import BodyModel
+from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
 from ..io import Sequence, Track
@@ -37,16 +37,18 @@ _SHOULDER = {m: JOINT_INDEX[f"{side}_shoulder"] for m, side in zip(range(1, 7), 
 
 STAGES = ("preprocess", "correspondence", "gradient", "links", "collision", "silhouette", "zsurface", "proposals")
 
-#: Children of each joint along the kinematic chains (a detection moves a joint and these).
+#: Children of each joint along the kinematic chains, model joints (a detection moves a joint and these).
 _CHAIN = {
     "left_shoulder": ("left_elbow", "left_hand"),
     "left_elbow": ("left_hand",),
     "right_shoulder": ("right_elbow", "right_hand"),
     "right_elbow": ("right_hand",),
-    "left_hip": ("left_knee", "left_foot"),
-    "left_knee": ("left_foot",),
-    "right_hip": ("right_knee", "right_foot"),
-    "right_knee": ("right_foot",),
+    "left_hip": ("left_knee", "left_foot", "left_toe"),
+    "left_knee": ("left_foot", "left_toe"),
+    "left_foot": ("left_toe",),
+    "right_hip": ("right_knee", "right_foot", "right_toe"),
+    "right_knee": ("right_foot", "right_toe"),
+    "right_foot": ("right_toe",),
 }
 
 
@@ -287,7 +289,7 @@ class Tracker:
             delta = row[1:4] - out[j]
             out[j] += delta
             for child in _CHAIN.get(names[j], ()):
-                out[JOINT_INDEX[child]] += delta
+                out[JI[child]] += delta  # model joints: the toes move with their foot
         return out
 
     @staticmethod
