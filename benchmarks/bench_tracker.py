@@ -123,6 +123,7 @@ def main() -> None:
     print("wall clock, instrumented pass")
     print("| resolution | variant | fps | " + " | ".join(f"{s} ms" for s in STAGES) + " |")
     print("|---|---|---|" + "---|" * len(STAGES))
+    n_rounds = max(1, args.rounds)
     results, ratios = {}, {}
     variants = {name: TrackerConfig.preset(name) for name in ("full", "aicp")}
     for size in RESOLUTIONS:
@@ -131,7 +132,7 @@ def main() -> None:
         for cfg in variants.values():
             warm_up(cfg, seqs[0].intrinsics, first.depth_mm, first.mask)
         rounds = {name: [] for name in variants}
-        for _ in range(max(1, args.rounds)):
+        for _ in range(n_rounds):
             for name, cfg in variants.items():
                 rounds[name].append(fps_of(seqs, cfg))
         ratios[size] = float(np.median([f[0] / a[0] for f, a in zip(rounds["full"], rounds["aicp"])]))
@@ -143,8 +144,7 @@ def main() -> None:
             st = stages_of(seqs, cfg)
             print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} ({fps_wall:.0f}; {lo:.0f}-{hi:.0f}) | "
                   + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
-    print(f"# full / aicp speed at 320x240: {ratios[(320, 240)]:.2f} (median of {max(1, args.rounds)} alternating "
-          "rounds)")
+    print(f"# full / aicp speed at 320x240: {ratios[(320, 240)]:.2f} (median of {n_rounds} alternating rounds)")
     t_small = 1 / results[((160, 120), "full")]
     t_large = 1 / results[((640, 480), "full")]
     print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
