@@ -6,6 +6,7 @@ import math
 import sys
 from dataclasses import dataclass, field
 from time import perf_counter
+from typing import NamedTuple
 
 import numpy as np
 
@@ -50,6 +51,14 @@ _CHAIN = {
     "right_knee": ("right_foot", "right_toe"),
     "right_foot": ("right_toe",),
 }
+
+
+class _FrameStats(NamedTuple):
+    """Per-frame statistics of the foreground (see :meth:`Tracker._stats`)."""
+
+    median_z: float  # median depth of the points, metres
+    centroid: np.ndarray  # (3,) robust centroid of the points, camera frame, metres
+    rows: tuple  # (top, bottom) rows of the silhouette, pixels (:meth:`Tracker._extent_rows`)
 
 
 @dataclass
@@ -143,6 +152,8 @@ class Tracker:
         K.sample_coefs(self._cap_idx, self._cap_w, self._samp_cap, np.ascontiguousarray(b.samples_t),
                        self._sidx, self._scoef, self._sn)
         self._reset_templates: dict = {}
+        self._stats_of: FrameData | None = None
+        self._stats_val: _FrameStats | None = None
         sel = b.scale_links
         self._scale_links = (b.links[sel, 0], b.links[sel, 1], b.link_len[sel])
         self._work = K.make_work(b.n_joints, len(b.cap_r), max(1, config.max_points))
@@ -245,6 +256,14 @@ class Tracker:
         near = points[np.abs(points[:, 2] - z) < 0.5]
         return near.mean(axis=0) if len(near) else points.mean(axis=0)
 
+    def _stats(self, fd: FrameData) -> _FrameStats:
+        """The frame's statistics the reset placement and the scale need, computed once per frame."""
+        if self._stats_of is not fd:
+            self._stats_of = fd
+            self._stats_val = _FrameStats(float(np.median(fd.points[:, 2])), self._robust_centroid(fd.points),
+                                          self._extent_rows(fd))
+        return self._stats_val
+
     def _reset_on(self, fd: FrameData, scale: float, orientation: int = 0, top: bool = True,
                   dz: float = 0.0) -> np.ndarray:
         """The reset pose on the data: centred on the foreground points' robust centroid and, if
@@ -253,11 +272,12 @@ class Tracker:
         # the reset pose is linear in the scale and the centroid: keep it at scale 1, centred
         if orientation not in self._reset_templates:
             self._reset_templates[orientation] = reset_pose(self.body, np.zeros(3), 1.0, orientation)
-        x = self._reset_templates[orientation] * scale + self._robust_centroid(fd.points)
+        stats = self._stats(fd)
+        x = self._reset_templates[orientation] * scale + stats.centroid
         x[:, 2] += dz
         if top:
-            z = float(np.median(fd.points[:, 2]))
-            top_y = (self._extent_rows(fd)[0] - self.intrinsics.cy) * z / self.intrinsics.fy
+            z = stats.median_z
+            top_y = (stats.rows[0] - self.intrinsics.cy) * z / self.intrinsics.fy
             pa, pb = self.body.endpoints(x)
             r = self.body.cap_r * scale
             model_top = min((pa[:, 1] - r).min(), (pb[:, 1] - r).min())
@@ -308,8 +328,9 @@ class Tracker:
         silhouette touches the image's top or bottom edge the person is cut off and that height
         is only a lower bound, so larger scales are candidates too (the objective decides)."""
         c = self.config
-        z = float(np.median(fd.points[:, 2]))
-        top, bottom = self._extent_rows(fd)
+        stats = self._stats(fd)
+        z = stats.median_z
+        top, bottom = stats.rows
         height_m = (bottom - top + 1) * z / self.intrinsics.fy
         h = float(np.clip(height_m / self.body.height, c.scale_min, c.scale_max))
         r0, r1 = fd.rows

@@ -86,13 +86,86 @@ def _components(p, link_sq, labels):
         labels[i] = a
 
 
+#: :data:`LIMBS` as an array: rows (root, middle, end, follower or -1).
+_LIMB_TABLE = np.array([(r, m, e, extra[0] if extra else -1) for (r, m, e), extra in LIMBS], np.int64)
+
+
+@numba.njit(cache=True)
+def _centre(cluster):
+    c = np.zeros(3)
+    for i in range(cluster.shape[0]):
+        for k in range(3):
+            c[k] += cluster[i, k]
+    return c / max(cluster.shape[0], 1)
+
+
+@numba.njit(cache=True)
+def _limb_distances(x, centre, table, out):
+    """Distance of ``centre`` to the nearer segment of each limb of ``table``, into ``out``."""
+    for k in range(table.shape[0]):
+        r, m, e = table[k, 0], table[k, 1], table[k, 2]
+        d1 = capsule_signed_distance(centre, x[r], x[m], 0.0)[0]
+        d2 = capsule_signed_distance(centre, x[m], x[e], 0.0)[0]
+        out[k] = min(d1, d2)
+
+
 def limbs_by_distance(x: np.ndarray, cluster: np.ndarray) -> list[int]:
     """Indices into :data:`LIMBS`, nearest limb (either of its two segments) to the cluster's
     centre first."""
-    centre = cluster.mean(axis=0)
-    d = [min(capsule_signed_distance(centre, x[r], x[m], 0.0)[0], capsule_signed_distance(centre, x[m], x[e], 0.0)[0])
-         for (r, m, e), _ in LIMBS]
+    d = np.empty(len(_LIMB_TABLE))
+    _limb_distances(np.ascontiguousarray(x), _centre(np.ascontiguousarray(cluster)), _LIMB_TABLE, d)
     return [int(k) for k in np.argsort(d, kind="stable")]
+
+
+@numba.njit(cache=True)
+def _norm(v):
+    return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+@numba.njit(cache=True)
+def _bend_limb(x, cluster, r, m, e, follower, out):
+    """Two-bone inverse kinematics of the limb (root r, middle m, end e) towards ``cluster``
+    (M, 3): ``out`` (J, 3) := ``x`` with m, e (and ``follower`` if >= 0) moved
+    (:func:`limb_to_cluster`)."""
+    out[:] = x
+    root = x[r].copy()
+    l1 = _norm(x[m] - root)
+    l2 = _norm(x[e] - x[m])
+    reach = l1 + l2
+    best = -1.0
+    target = np.zeros(3)
+    for i in range(cluster.shape[0]):
+        di = _norm(cluster[i] - root)
+        if di <= reach and di > best:
+            best = di
+            target[:] = cluster[i]
+    if best < 0.0:  # all beyond reach: towards the cluster's centre, as far as the limb goes
+        centre = _centre(cluster)
+        target = root + (centre - root) * (reach / max(_norm(centre - root), 1e-9))
+    # the end joint sits inside the limb, behind the surface the points lie on
+    target = target + 0.03 * target / max(_norm(target), 1e-9)
+    u = target - root
+    d = _norm(u)
+    d = min(max(d, abs(l1 - l2) + 1e-3, 1e-3), l1 + l2 - 1e-3)
+    u = u / max(_norm(u), 1e-9)
+    # bending plane: the current middle joint's offset from the root-end line
+    w = x[m] - root
+    bend = w - (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) * u
+    if _norm(bend) < 1e-6:  # straight limb: any plane through it (the axis least along u)
+        k = 0
+        for q in range(1, 3):
+            if abs(u[q]) < abs(u[k]):
+                k = q
+        ax = np.zeros(3)
+        ax[k] = 1.0
+        bend = np.cross(u, ax)
+    bend = bend / _norm(bend)
+    a = (l1 * l1 - l2 * l2 + d * d) / (2 * d)
+    h = np.sqrt(max(l1 * l1 - a * a, 0.0))
+    out[m] = root + a * u + h * bend
+    out[e] = root + d * u
+    if follower >= 0:
+        out[follower] = x[follower] + (out[e] - x[e])
 
 
 def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None) -> tuple[np.ndarray, tuple]:
@@ -109,35 +182,10 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None)
     start : ndarray (J, 3), the pose with the limb moved
     joints : tuple of int, the moved joints (middle, end and the end's followers)
     """
-    centre = cluster.mean(axis=0)
-    (r, m, e), extra = LIMBS[limbs_by_distance(x, cluster)[0] if limb is None else limb]
-    root = x[r]
-    l1 = float(np.linalg.norm(x[m] - root))
-    l2 = float(np.linalg.norm(x[e] - x[m]))
-    reach = l1 + l2
-    dist = np.linalg.norm(cluster - root, axis=1)
-    ok = dist <= reach
-    if ok.any():
-        target = cluster[ok][dist[ok].argmax()]
-    else:  # all beyond reach: towards the cluster's centre, as far as the limb goes
-        target = root + (centre - root) * (reach / max(float(np.linalg.norm(centre - root)), 1e-9))
-    # the end joint sits inside the limb, behind the surface the points lie on
-    ray = target / max(float(np.linalg.norm(target)), 1e-9)
-    target = target + 0.03 * ray
-    u = target - root
-    d = float(np.linalg.norm(u))
-    d = min(max(d, abs(l1 - l2) + 1e-3, 1e-3), l1 + l2 - 1e-3)
-    u = u / max(float(np.linalg.norm(u)), 1e-9)
-    # bending plane: the current middle joint's offset from the root-end line
-    bend = (x[m] - root) - ((x[m] - root) @ u) * u
-    if np.linalg.norm(bend) < 1e-6:  # straight limb: any plane through it (the axis least along u)
-        bend = np.cross(u, np.eye(3)[int(np.argmin(np.abs(u)))])
-    bend /= np.linalg.norm(bend)
-    a = (l1 * l1 - l2 * l2 + d * d) / (2 * d)
-    h = np.sqrt(max(l1 * l1 - a * a, 0.0))
-    out = x.copy()
-    out[m] = root + a * u + h * bend
-    out[e] = root + d * u
-    for j in extra:
-        out[j] = x[j] + (out[e] - x[e])
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    cluster = np.ascontiguousarray(cluster, dtype=np.float64)
+    k = limbs_by_distance(x, cluster)[0] if limb is None else limb
+    (r, m, e), extra = LIMBS[k]
+    out = np.empty_like(x)
+    _bend_limb(x, cluster, r, m, e, int(_LIMB_TABLE[k, 3]), out)
     return out, (m, e) + tuple(extra)
