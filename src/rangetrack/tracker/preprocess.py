@@ -8,6 +8,7 @@ import cv2
 import numpy as np
 
 from ..camera import Intrinsics
+from ._dt import MAX_EXTENT, nearest_labels_into
 from ._kernels import foreground, label_table, sample_grid
 
 
@@ -92,7 +93,28 @@ def nearest_inside(inside: np.ndarray, margin: int | None = None) -> tuple[np.nd
     labels : ndarray (h, w) int32, label of the nearest silhouette pixel (its own when inside)
     table : ndarray (n + 1, 2) int32, (row, column) of each label; row 0 is (-1, -1)
         (the label of every pixel when the silhouette is empty).
+
+    Notes
+    -----
+    The labels are bit for bit those of OpenCV's ``distanceTransformWithLabels(box == 0,
+    DIST_L2, DIST_MASK_3, labelType=DIST_LABEL_PIXEL)`` on the box, replicated beyond it
+    (``BORDER_REPLICATE``); the silhouette's pixels are labelled 1..n in row-major order.  They
+    come from the fused numba kernel :func:`._dt.nearest_labels_into`, or from OpenCV itself
+    for a box too large for the kernel's keys (h + w > ``MAX_EXTENT``).
     """
+    if inside.dtype != np.uint8 or not inside.flags.c_contiguous:
+        inside = np.ascontiguousarray(inside != 0, dtype=np.uint8)
+    h, w = inside.shape
+    if h + w > MAX_EXTENT:
+        return _nearest_inside_cv2(inside, margin)
+    labels = np.empty((h, w), np.int32)
+    table = np.empty((h * w + 1, 2), np.int32)
+    n = nearest_labels_into(inside, -1 if margin is None else margin, labels, table)
+    return labels, table[: n + 1]
+
+
+def _nearest_inside_cv2(inside: np.ndarray, margin: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`nearest_inside` with OpenCV's transform (any size; ~5x slower)."""
     h, w = inside.shape
     v0, v1, u0, u1 = 0, h, 0, w
     if margin is not None:
