@@ -25,7 +25,6 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLA
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import ast  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -34,6 +33,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the scenarios live beside their tests
 
+from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
 from rangetrack.synth import make_sequence  # noqa: E402
 from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: E402
 from tests.reliability.scenarios import (  # noqa: E402
@@ -119,7 +119,7 @@ def main() -> None:
                     help="change fields of the full preset (values as Python literals)")
     args = ap.parse_args()
     w, h = (int(v) for v in args.resolution.lower().split("x"))
-    changes = {k: ast.literal_eval(v) for k, _, v in (item.partition("=") for item in args.set)}
+    changes = parse_set(args.set)
     rows = measure((w, h), args.seeds, TrackerConfig.preset("full").with_(**changes))
     s = summary(rows)
     print("\nscenario  cases  comparable  never  median  max  mean acc after (unmodified)")

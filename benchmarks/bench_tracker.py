@@ -1,6 +1,7 @@
 """Speed of the tracker: fps and per-stage milliseconds of ``full`` and ``aicp``, one thread.
 
-Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K] [--rounds R]``
+Usage: ``python benchmarks/bench_tracker.py [SET_DIR] [--frames N] [--sequences K] [--rounds R]
+       [--resolution WxH ...] [--set FIELD=VALUE ...]``
        ``python benchmarks/bench_tracker.py [SET_DIR] --ablation [--split test]``
 
 ``--ablation`` prints instead the accuracy of the 8 combinations of Z-surface, silhouette and
@@ -29,6 +30,7 @@ import time  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
+from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
 
 from rangetrack.io import ArraySequence, load_sequence_npz  # noqa: E402
 from rangetrack.tracker import STAGES, TrackerConfig, track_sequence, warm_up  # noqa: E402
@@ -110,7 +112,12 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3, help="alternating timing rounds of full and aicp")
     ap.add_argument("--ablation", action="store_true", help="print the 8-way ablation of accuracy instead")
     ap.add_argument("--split", default="test", help="split of the set for --ablation (default test)")
+    ap.add_argument("--resolution", nargs="*", default=[], metavar="WxH",
+                    help="time only these resolutions (default 320x240 160x120 640x480)")
+    ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="change fields of both variants (values as Python literals)")
     args = ap.parse_args()
+    changes = parse_set(args.set)
     cv2.setNumThreads(1)
     if args.ablation:
         ablation(args.set_dir, args.split)
@@ -125,8 +132,9 @@ def main() -> None:
     print("|---|---|---|" + "---|" * len(STAGES))
     n_rounds = max(1, args.rounds)
     results, ratios = {}, {}
-    variants = {name: TrackerConfig.preset(name) for name in ("full", "aicp")}
-    for size in RESOLUTIONS:
+    variants = {name: TrackerConfig.preset(name).with_(**changes) for name in ("full", "aicp")}
+    sizes = [tuple(int(v) for v in r.lower().split("x")) for r in args.resolution] or RESOLUTIONS
+    for size in sizes:
         seqs = [resample(s, size) for s in base]
         first = seqs[0].frame(0)
         for cfg in variants.values():
@@ -144,10 +152,12 @@ def main() -> None:
             st = stages_of(seqs, cfg)
             print(f"| {size[0]}x{size[1]} | {name} | {fps:.0f} ({fps_wall:.0f}; {lo:.0f}-{hi:.0f}) | "
                   + " | ".join(f"{st[s]:.3f}" for s in STAGES) + " |", flush=True)
-    print(f"# full / aicp speed at 320x240: {ratios[(320, 240)]:.2f} (median of {n_rounds} alternating rounds)")
-    t_small = 1 / results[((160, 120), "full")]
-    t_large = 1 / results[((640, 480), "full")]
-    print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
+    for size, ratio in ratios.items():
+        print(f"# full / aicp speed at {size[0]}x{size[1]}: {ratio:.2f} (median of {n_rounds} alternating rounds)")
+    if ((160, 120), "full") in results and ((640, 480), "full") in results:
+        t_small = 1 / results[((160, 120), "full")]
+        t_large = 1 / results[((640, 480), "full")]
+        print(f"# full time per frame 640x480 / 160x120: {t_large / t_small:.2f} (pixel count ratio 16)")
     print(f"# load average {os.getloadavg()[0]:.2f} at the end")
 
 

@@ -17,11 +17,11 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLA
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import ast  # noqa: E402
 import glob  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
 
 
 def _run(args: tuple[str, str, dict]) -> tuple[str, np.ndarray]:
@@ -36,17 +36,6 @@ def _run(args: tuple[str, str, dict]) -> tuple[str, np.ndarray]:
     return os.path.basename(path)[:-4], joint_errors(track_sequence(seq, cfg).joints, seq.joints)
 
 
-def _parse(items: list[str]) -> dict:
-    out = {}
-    for item in items:
-        key, _, value = item.partition("=")
-        try:
-            out[key] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            out[key] = value
-    return out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("set_dir", nargs="?", default="out/bench")
@@ -57,7 +46,7 @@ def main() -> None:
     args = ap.parse_args()
     from rangetrack.evaluation.metrics import accuracy, mean_error  # noqa: PLC0415
 
-    changes = _parse(args.set)
+    changes = parse_set(args.set)
     files = sorted(glob.glob(os.path.join(args.set_dir, args.split, "*.npz")))
     if not files:
         raise SystemExit(f"no sequences in {os.path.join(args.set_dir, args.split)}")
