@@ -115,8 +115,9 @@ class TrackerConfig:
     """Energy margin per point of the early rejection above (w_data = 1250 / m^2: 0.1 is the
     energy of a point 9 mm off its capsule); None: every proposal runs all its iterations (and
     the ``twist_cos_min`` preference is unbounded)."""
-    proposal_point_stride: int = 2
-    """Proposals are optimised on every n-th point (they are scored on all points)."""
+    proposal_points: int = 200
+    """Proposals are optimised on every n-th point, n the smallest making them at most this
+    many (they are scored on all points)."""
     init_iterations: int = 40
     """Iterations when (re-)acquiring the person from the reset pose."""
     step_size: float = 0.7

@@ -446,9 +446,9 @@ class Tracker:
                     conf = float(np.clip(g[:, 4].mean(), 1e-6, 1.0))
                     candidates.append((DETECTION_PROPOSAL, self._apply_detections(x, g),
                                        self._apply_detections(prev, g), math.log(c.jump_probability * conf)))
-            # proposals are optimised on every other point (half the cost), then scored on all;
+            # proposals are optimised on a subsample (at most proposal_points), then scored on all;
             # one still far worse than the smooth update after a few iterations is dropped there
-            sub = np.ascontiguousarray(fd.points[:: c.proposal_point_stride])
+            sub = np.ascontiguousarray(fd.points[:: max(1, -(-len(fd.points) // c.proposal_points))])
             radii = self._radii * self._scale
             abort = np.inf
             best_ok = bool(candidates) and self._feasible(x)  # (nothing to choose from otherwise)
