@@ -529,3 +529,39 @@ def label_table(inside, table):
                 table[n, 0] = v
                 table[n, 1] = u
     return n
+
+
+@numba.njit(cache=True)
+def silhouette_rows(inside, lo_frac, hi_frac):
+    """Rows of ``inside`` (H, W) uint8 at which the cumulative foreground count first reaches
+    ``lo_frac`` and ``hi_frac`` of the total (``np.searchsorted`` on the cumulative row counts)."""
+    h, w = inside.shape
+    counts = np.zeros(h, np.int64)
+    for v in range(h):
+        s = 0
+        for u in range(w):
+            s += inside[v, u]
+        counts[v] = s
+    cum = np.cumsum(counts)
+    total = float(cum[-1])
+    return np.searchsorted(cum, lo_frac * total), np.searchsorted(cum, hi_frac * total)
+
+
+@numba.njit(cache=True)
+def robust_centroid(points, band):
+    """Median depth of ``points`` (N, 3), and the mean of the points within ``band`` of it in
+    depth (all points' mean if none is)."""
+    z = np.median(points[:, 2])
+    c = np.zeros(3)
+    n = 0
+    for i in range(points.shape[0]):
+        if abs(points[i, 2] - z) < band:
+            n += 1
+            for k in range(3):
+                c[k] += points[i, k]
+    if n == 0:
+        for i in range(points.shape[0]):
+            for k in range(3):
+                c[k] += points[i, k]
+        n = points.shape[0]
+    return z, c / n

@@ -58,7 +58,7 @@ class _FrameStats(NamedTuple):
 
     median_z: float  # median depth of the points, metres
     centroid: np.ndarray  # (3,) robust centroid of the points, camera frame, metres
-    rows: tuple  # (top, bottom) rows of the silhouette, pixels (:meth:`Tracker._extent_rows`)
+    rows: tuple  # (top, bottom) rows of the silhouette, pixels
 
 
 @dataclass
@@ -249,19 +249,16 @@ class Tracker:
         return float(self._w_data * e + self._w_prior * K.prior_energy(x, xp))
 
     # ------------------------------------------------------------------ proposals
-    @staticmethod
-    def _robust_centroid(points: np.ndarray) -> np.ndarray:
-        """Centroid of the points near the median depth (masks spill onto the background)."""
-        z = np.median(points[:, 2])
-        near = points[np.abs(points[:, 2] - z) < 0.5]
-        return near.mean(axis=0) if len(near) else points.mean(axis=0)
-
     def _stats(self, fd: FrameData) -> _FrameStats:
-        """The frame's statistics the reset placement and the scale need, computed once per frame."""
+        """The frame's statistics the reset placement and the scale need, computed once per
+        frame: the points' median depth; the centroid of the points within 0.5 m of it in depth
+        (masks spill onto the background); the silhouette's top and bottom rows, ignoring its
+        outermost 0.5 % of pixels at each end (a mask's jittered border, floor pixels at the feet)."""
         if self._stats_of is not fd:
+            z, centroid = K.robust_centroid(fd.points, 0.5)
+            top, bottom = K.silhouette_rows(fd.inside, 0.005, 0.995)
             self._stats_of = fd
-            self._stats_val = _FrameStats(float(np.median(fd.points[:, 2])), self._robust_centroid(fd.points),
-                                          self._extent_rows(fd))
+            self._stats_val = _FrameStats(float(z), centroid, (float(top), float(bottom)))
         return self._stats_val
 
     def _reset_on(self, fd: FrameData, scale: float, orientation: int = 0, top: bool = True,
@@ -311,17 +308,6 @@ class Tracker:
             for child in _CHAIN.get(names[j], ()):
                 out[JI[child]] += delta  # model joints: the toes move with their foot
         return out
-
-    @staticmethod
-    def _extent_rows(fd: FrameData) -> tuple[float, float]:
-        """Top and bottom rows of the silhouette, ignoring its outermost 0.5 % of pixels at
-        each end (a mask's jittered border, floor pixels at the feet)."""
-        counts = fd.inside.sum(axis=1, dtype=np.int64)
-        cum = np.cumsum(counts)
-        total = float(cum[-1])
-        top = int(np.searchsorted(cum, 0.005 * total))
-        bottom = int(np.searchsorted(cum, 0.995 * total))
-        return float(top), float(bottom)
 
     def _initial_scales(self, fd: FrameData) -> list[float]:
         """Candidates for h: the silhouette's metric height over the reference body's; when the

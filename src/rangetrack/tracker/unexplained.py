@@ -45,29 +45,57 @@ def unexplained_cluster(points: np.ndarray, corr_cap: np.ndarray, corr_sdf: np.n
     -------
     ndarray (M, 3) or None
     """
-    bad = (corr_cap < 0) | (corr_sdf > distance)
-    if int(bad.sum()) < min_points:
-        return None
-    p = np.ascontiguousarray(points[bad])
-    labels = np.empty(len(p), np.int64)
-    _components(p, link_m * link_m, labels)
-    counts = np.bincount(labels)
-    best = int(counts.argmax())
+    cluster = _largest_cluster(points, corr_cap, corr_sdf, distance, link_m * link_m, min_points)
+    return cluster if len(cluster) else None
+
+
+@numba.njit(cache=True)
+def _largest_cluster(points, corr_cap, corr_sdf, distance, link_sq, min_points):
+    """:func:`unexplained_cluster` in one pass; (0, 3) for none.  Of equally large clusters, the
+    one holding the earliest point wins."""
+    p = np.empty((points.shape[0], 3))
+    labels = np.empty(points.shape[0], np.int64)
+    m = 0
+    for i in range(points.shape[0]):
+        if corr_cap[i] < 0 or corr_sdf[i] > distance:
+            for k in range(3):
+                p[m, k] = points[i, k]
+            m += 1
+    if m < min_points:
+        return p[:0]
+    _components(p[:m], link_sq, labels[:m])
+    counts = np.zeros(m, np.int64)
+    for i in range(m):
+        counts[labels[i]] += 1
+    best = int(np.argmax(counts))
     if counts[best] < min_points:
-        return None
-    return p[labels == best]
+        return p[:0]
+    n = 0
+    for i in range(m):  # in place: the write index never passes the read index
+        if labels[i] == best:
+            for k in range(3):
+                p[n, k] = p[i, k]
+            n += 1
+    return p[:n]
 
 
 @numba.njit(cache=True)
 def _components(p, link_sq, labels):
     """Connected components of the points (an edge between two closer than sqrt(link_sq)) by
-    union-find; ``labels`` (N,) gets each point's root."""
+    union-find; ``labels`` (N,) gets each point's root, the smallest index in its component.
+    Pairs are visited in order of x (a sweep: only points less than the link apart in x can be
+    joined), which finds the same edges as all pairs, in O(N log N + edges) rather than O(N^2)."""
     n = p.shape[0]
+    order = np.argsort(p[:, 0])
     for i in range(n):
         labels[i] = i
-    for i in range(n):
-        for j in range(i + 1, n):
-            d0 = p[i, 0] - p[j, 0]
+    for ii in range(n):
+        i = order[ii]
+        for jj in range(ii + 1, n):
+            j = order[jj]
+            d0 = p[j, 0] - p[i, 0]
+            if d0 * d0 >= link_sq:
+                break
             d1 = p[i, 1] - p[j, 1]
             d2 = p[i, 2] - p[j, 2]
             if d0 * d0 + d1 * d1 + d2 * d2 < link_sq:
