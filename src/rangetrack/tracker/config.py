@@ -44,8 +44,12 @@ class TrackerConfig:
     no check."""
 
     # --- data ---
-    max_points: int = 400
-    """Upper bound on the foreground points used per frame (grid subsampling, deterministic)."""
+    max_points: int = 1000
+    """Upper bound on the foreground points used per frame (grid subsampling, deterministic).
+    With ``proposal_points`` 300, large tuning set (mean of 7 replicates, max_points +-30) and
+    15-sequence tune split (mean / pooled): 400 -> 0.868, 0.866 / 0.874 (200 proposal points);
+    800 -> 0.882, 0.896 / 0.909; 1000 -> 0.893, 0.887 / 0.897; 1200 -> 0.893, 0.894 / 0.906.
+    The time per frame grows with it, ``full``'s and ``aicp``'s alike (320x240: 612 -> 425 fps)."""
     min_points: int = 40
     """A frame with fewer foreground pixels than this has no person: the track is lost."""
     silhouette_max_width: int = 160
@@ -115,9 +119,12 @@ class TrackerConfig:
     """Energy margin per point of the early rejection above (w_data = 1250 / m^2: 0.1 is the
     energy of a point 9 mm off its capsule); None: every proposal runs all its iterations (and
     the ``twist_cos_min`` preference is unbounded)."""
-    proposal_points: int = 200
+    proposal_points: int = 300
     """Proposals are optimised on every n-th point, n the smallest making them at most this
-    many (they are scored on all points)."""
+    many (they are scored on all points).  At 1000 points, large tuning set (7 replicates) and
+    tune split: 200 -> 0.878, 0.893 / 0.899; 300 -> 0.893, 0.887 / 0.897; 400 -> 0.888,
+    0.893 / 0.901; full / aicp speed 0.67, 0.66, 0.60.  Scoring them on these points too (the
+    data term scaled to all) was worse: tune split 0.879 / 0.887 at 200, 0.882 / 0.895 at 400."""
     init_iterations: int = 40
     """Iterations when (re-)acquiring the person from the reset pose."""
     step_size: float = 0.7
