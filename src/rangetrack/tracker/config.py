@@ -131,8 +131,12 @@ class TrackerConfig:
     """lambda: gradient step, as a fraction of the diagonal Gauss-Newton step per joint."""
     momentum: float = 0.3
     """gamma: momentum of the gradient ascent."""
-    relaxation: float = 0.7
-    """alpha of the cyclic projection x := alpha x + (1 - alpha) proj(x) (0 = full projection)."""
+    relaxation: float = 0.5
+    """alpha of the cyclic projection x := alpha x + (1 - alpha) proj(x) (0 = full projection).
+    At 1000 points: 15-sequence tune split (mean / pooled) 0.3 -> 0.909 / 0.915, 0.4 -> 0.905 /
+    0.915, 0.5 -> 0.908 / 0.914, 0.6 -> 0.913 / 0.916, 0.7 -> 0.887 / 0.897, 0.85 -> 0.900 /
+    0.910; large tuning set (7 replicates) 0.4 -> 0.884, 0.5 -> 0.896, 0.6 -> 0.886, 0.7 ->
+    0.893, 0.85 -> 0.879; walks across the view 0.7 -> 0.510, 0.5 -> 0.581."""
 
     # --- constraints ---
     link_tolerance: float = 0.12
