@@ -1,4 +1,5 @@
-"""The silhouette's nearest-pixel transform: the numba kernel against OpenCV, bit for bit."""
+"""The silhouette's low-resolution grid and its nearest-pixel transform (the numba kernel against
+OpenCV, bit for bit)."""
 
 import cv2
 import numpy as np
@@ -6,7 +7,8 @@ import pytest
 from scipy import ndimage
 
 from rangetrack.tracker._dt import MAX_EXTENT, distance_labels
-from rangetrack.tracker.preprocess import _nearest_inside_cv2, nearest_inside
+from rangetrack.tracker._kernels import foreground
+from rangetrack.tracker.preprocess import _nearest_inside_cv2, nearest_inside, silhouette_lowres
 
 
 def _cv2_labels(src: np.ndarray) -> np.ndarray:
@@ -118,3 +120,21 @@ def test_boxes_too_large_for_the_kernel_fall_back_to_opencv():
     near = table[labels]
     assert m[near[..., 0], near[..., 1]].all()
     assert (near[:, :10, 1] == 10).all() and (near[:, 20:, 1] == 19).all()
+
+
+@pytest.mark.parametrize("ds", [1, 2, 3, 4])
+def test_silhouette_lowres_on_the_bounding_box_equals_the_whole_image(ds):
+    rng = np.random.default_rng(ds)
+    for k in range(60):
+        h, w = int(rng.integers(5, 90)), int(rng.integers(5, 120))
+        mask = np.zeros((h, w), bool)
+        v0, u0 = int(rng.integers(0, h)), int(rng.integers(0, w))
+        v1, u1 = int(rng.integers(v0, h + 1)), int(rng.integers(u0, w + 1))
+        mask[v0:v1, u0:u1] = rng.random((v1 - v0, u1 - u0)) < 0.6  # often touching the edges
+        depth = (rng.random((h, w)) > 0.2).astype(np.uint16) * 1500  # holes inside and out
+        inside = np.empty((h, w), np.uint8)
+        n, r0, r1 = foreground(mask, depth, inside)
+        whole = silhouette_lowres(inside, depth, ds)
+        assert np.array_equal(silhouette_lowres(inside, depth, ds, (r0, r1)), whole)
+        if n == 0:
+            assert not whole.any()

@@ -142,7 +142,7 @@ def _nearest_inside_cv2(inside: np.ndarray, margin: int | None) -> tuple[np.ndar
     return labels, table
 
 
-def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.ndarray:
+def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int, rows: tuple | None = None) -> np.ndarray:
     """The free-space silhouette at 1/ds resolution.
 
     A low-resolution cell is inside if any of its pixels is foreground, or if it holds a pixel
@@ -152,6 +152,10 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.n
     Parameters
     ----------
     inside : ndarray (H, W) uint8, foreground with depth; depth_mm : ndarray (H, W) uint16
+    rows : (int, int) or None
+        First and last row holding foreground, if known (as :func:`._kernels.foreground` gives
+        them; -1 for none): only the foreground's bounding box, grown by a cell, is then
+        computed (every cell beyond it is outside; same result).
 
     Returns
     -------
@@ -159,6 +163,25 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.n
     """
     h, w = inside.shape
     hh, ww = -(-h // ds), -(-w // ds)
+    if rows is not None:
+        r0, r1 = rows
+        cols = np.flatnonzero(inside[r0:r1 + 1].any(axis=0)) if 0 <= r0 <= r1 else ()
+        if len(cols) == 0:
+            return np.zeros((hh, ww), np.uint8)
+        # the box in cells, grown by one (holes next to the foreground), in pixels
+        v0, v1 = max(0, r0 // ds - 1), min(hh, r1 // ds + 2)
+        u0, u1 = max(0, cols[0] // ds - 1), min(ww, cols[-1] // ds + 2)
+        out = np.zeros((hh, ww), np.uint8)
+        out[v0:v1, u0:u1] = _lowres(inside[v0 * ds:v1 * ds, u0 * ds:u1 * ds],
+                                    depth_mm[v0 * ds:v1 * ds, u0 * ds:u1 * ds], ds, v1 - v0, u1 - u0)
+        return out
+    return _lowres(inside, depth_mm, ds, hh, ww)
+
+
+def _lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int, hh: int, ww: int) -> np.ndarray:
+    """:func:`silhouette_lowres` of an image (or a crop of one starting on a cell boundary)
+    that is (hh, ww) cells."""
+    h, w = inside.shape
     hole = (depth_mm == 0).view(np.uint8)
     if ds > 1:
         if (hh * ds, ww * ds) != (h, w):
@@ -190,7 +213,7 @@ def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, m
     points = foreground_points(depth_mm, inside, n_fg, intrinsics, max_points)
     ds = max(1, int(np.ceil(w / silhouette_max_width)))
     if need_silhouette and n_fg:
-        inside_ds = silhouette_lowres(inside, depth_mm, ds)
+        inside_ds = silhouette_lowres(inside, depth_mm, ds, (int(r0), int(r1)))
         if dt_factor > 1:
             hh, ww = inside_ds.shape
             f = dt_factor
