@@ -479,6 +479,8 @@ def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray,
         tracker = Tracker(cfg, intrinsics)
         tracker.step(depth_mm, mask)  # acquisition
         tracker.step(depth_mm, mask)  # tracking, with proposals
+    if tracker._x is not None:  # the limb proposal's kernels run only once a cluster turns up
+        limb_to_cluster(tracker._x, tracker._x[:8].copy())
 
 
 def _segmenter_for(sequence: Sequence):
