@@ -8,7 +8,7 @@ from scipy import ndimage
 
 from rangetrack.tracker._dt import MAX_EXTENT, distance_labels
 from rangetrack.tracker._kernels import foreground
-from rangetrack.tracker.preprocess import _nearest_inside_cv2, nearest_inside, silhouette_lowres
+from rangetrack.tracker.preprocess import _lowres, _nearest_inside_cv2, nearest_inside, silhouette_lowres
 
 
 def _cv2_labels(src: np.ndarray) -> np.ndarray:
@@ -133,8 +133,8 @@ def test_silhouette_lowres_on_the_bounding_box_equals_the_whole_image(ds):
         mask[v0:v1, u0:u1] = rng.random((v1 - v0, u1 - u0)) < 0.6  # often touching the edges
         depth = (rng.random((h, w)) > 0.2).astype(np.uint16) * 1500  # holes inside and out
         inside = np.empty((h, w), np.uint8)
-        n, r0, r1 = foreground(mask, depth, inside)
-        whole = silhouette_lowres(inside, depth, ds)
-        assert np.array_equal(silhouette_lowres(inside, depth, ds, (r0, r1)), whole)
+        n = foreground(mask, depth, inside)[0]
+        whole = _lowres(inside, depth, ds, -(-h // ds), -(-w // ds))
+        assert np.array_equal(silhouette_lowres(inside, depth, ds), whole)
         if n == 0:
             assert not whole.any()

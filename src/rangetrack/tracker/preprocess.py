@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from ..camera import Intrinsics
-from ._dt import MAX_EXTENT, nearest_labels_into
+from ._dt import MAX_EXTENT, bounding_box, nearest_labels_into
 from ._kernels import foreground, label_table, sample_grid
 
 
@@ -142,20 +142,17 @@ def _nearest_inside_cv2(inside: np.ndarray, margin: int | None) -> tuple[np.ndar
     return labels, table
 
 
-def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int, rows: tuple | None = None) -> np.ndarray:
+def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int) -> np.ndarray:
     """The free-space silhouette at 1/ds resolution.
 
     A low-resolution cell is inside if any of its pixels is foreground, or if it holds a pixel
     without depth (sensor shadow, edge dropout, speckle: no evidence of free space) next to a
-    foreground cell (8-connected).
+    foreground cell (8-connected).  Only the foreground's bounding box, grown by a cell, is
+    computed: every cell beyond it is outside.
 
     Parameters
     ----------
     inside : ndarray (H, W) uint8, foreground with depth; depth_mm : ndarray (H, W) uint16
-    rows : (int, int) or None
-        First and last row holding foreground, if known (as :func:`._kernels.foreground` gives
-        them; -1 for none): only the foreground's bounding box, grown by a cell, is then
-        computed (every cell beyond it is outside; same result).
 
     Returns
     -------
@@ -163,19 +160,17 @@ def silhouette_lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int, rows: t
     """
     h, w = inside.shape
     hh, ww = -(-h // ds), -(-w // ds)
-    if rows is not None:
-        r0, r1 = rows
-        cols = np.flatnonzero(inside[r0:r1 + 1].any(axis=0)) if 0 <= r0 <= r1 else ()
-        if len(cols) == 0:
-            return np.zeros((hh, ww), np.uint8)
-        # the box in cells, grown by one (holes next to the foreground), in pixels
-        v0, v1 = max(0, r0 // ds - 1), min(hh, r1 // ds + 2)
-        u0, u1 = max(0, cols[0] // ds - 1), min(ww, cols[-1] // ds + 2)
-        out = np.zeros((hh, ww), np.uint8)
-        out[v0:v1, u0:u1] = _lowres(inside[v0 * ds:v1 * ds, u0 * ds:u1 * ds],
-                                    depth_mm[v0 * ds:v1 * ds, u0 * ds:u1 * ds], ds, v1 - v0, u1 - u0)
+    out = np.zeros((hh, ww), np.uint8)
+    # the foreground's rows top:bottom and columns left:right, in pixels
+    top, bottom, left, right, found = bounding_box(np.ascontiguousarray(inside, dtype=np.uint8), 0)
+    if not found:
         return out
-    return _lowres(inside, depth_mm, ds, hh, ww)
+    # the box in cells, grown by one (holes next to the foreground)
+    v0, v1 = max(0, top // ds - 1), min(hh, (bottom - 1) // ds + 2)
+    u0, u1 = max(0, left // ds - 1), min(ww, (right - 1) // ds + 2)
+    out[v0:v1, u0:u1] = _lowres(inside[v0 * ds:v1 * ds, u0 * ds:u1 * ds],
+                                depth_mm[v0 * ds:v1 * ds, u0 * ds:u1 * ds], ds, v1 - v0, u1 - u0)
+    return out
 
 
 def _lowres(inside: np.ndarray, depth_mm: np.ndarray, ds: int, hh: int, ww: int) -> np.ndarray:
@@ -213,7 +208,7 @@ def preprocess(depth_mm: np.ndarray, mask: np.ndarray, intrinsics: Intrinsics, m
     points = foreground_points(depth_mm, inside, n_fg, intrinsics, max_points)
     ds = max(1, int(np.ceil(w / silhouette_max_width)))
     if need_silhouette and n_fg:
-        inside_ds = silhouette_lowres(inside, depth_mm, ds, (int(r0), int(r1)))
+        inside_ds = silhouette_lowres(inside, depth_mm, ds)
         if dt_factor > 1:
             hh, ww = inside_ds.shape
             f = dt_factor
