@@ -81,7 +81,7 @@ def stages_of(seqs, cfg) -> dict:
     return {k: 1000.0 * float(np.mean([p.timings.get(k, 0.0) for p in poses])) for k in STAGES}
 
 
-def ablation(set_dir: str, split: str) -> None:
+def ablation(set_dir: str, split: str, changes: dict) -> None:
     import itertools  # noqa: PLC0415
 
     from rangetrack.evaluation.metrics import accuracy, joint_errors, mean_error  # noqa: PLC0415
@@ -95,7 +95,7 @@ def ablation(set_dir: str, split: str) -> None:
     print("| zsurface | silhouette | jumps | accuracy | mean error m | " + " | ".join(names) + " |")
     print("|---|---|---|---|---|" + "---|" * len(names))
     for z, s, j in itertools.product((True, False), repeat=3):
-        cfg = TrackerConfig(zsurface=z, silhouette=s, jumps=j)
+        cfg = TrackerConfig().with_(**changes).with_(zsurface=z, silhouette=s, jumps=j)
         errs = [joint_errors(track_sequence(q, cfg).joints, q.joints) for q in seqs]
         allerr = np.concatenate(errs)
         mark = lambda b: "x" if b else "-"  # noqa: E731
@@ -115,12 +115,13 @@ def main() -> None:
     ap.add_argument("--resolution", nargs="*", default=[], metavar="WxH",
                     help="time only these resolutions (default 320x240 160x120 640x480)")
     ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
-                    help="change fields of both variants (values as Python literals)")
+                    help="change fields of both variants, or of every --ablation configuration "
+                         "(values as Python literals)")
     args = ap.parse_args()
     changes = parse_set(args.set)
     cv2.setNumThreads(1)
     if args.ablation:
-        ablation(args.set_dir, args.split)
+        ablation(args.set_dir, args.split, changes)
         return
     base = load_set(args.set_dir, args.sequences, args.frames)
     print(f"# load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores at the start; "
