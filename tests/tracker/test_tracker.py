@@ -113,7 +113,8 @@ def test_a_proposal_far_worse_at_its_check_is_dropped_there(timing):
     from rangetrack.tracker.preprocess import preprocess
 
     seq = arm_motion_sequence(frames=2)
-    cfg = TrackerConfig(timing=timing)
+    # without the final link passes, which a run stopped at its check skips
+    cfg = TrackerConfig(timing=timing, final_link_cycles=0)
     tr = Tracker(cfg, seq.intrinsics)
     tr.step(seq.depth_mm[0], seq.mask[0])
     fd = preprocess(seq.depth_mm[1], seq.mask[1], seq.intrinsics, cfg.max_points, cfg.silhouette_max_width,
@@ -167,3 +168,26 @@ def test_a_candidate_with_the_legs_on_the_wrong_sides_does_not_win():
     assert unchecked.proposal == 8 and trunk_twist(unchecked.model_joints) < 0  # the swap wins
     checked = second_frame(0.0)
     assert trunk_twist(checked.model_joints) > 0.9
+
+
+@pytest.mark.parametrize("timing", [False, True])
+def test_the_final_link_passes_return_links_within_their_tolerance(timing):
+    from rangetrack.tracker.preprocess import preprocess
+
+    seq = arm_motion_sequence(frames=2)
+
+    def worst_link(cycles):
+        cfg = TrackerConfig(timing=timing, final_link_cycles=cycles)
+        tr = Tracker(cfg, seq.intrinsics)
+        tr.step(seq.depth_mm[0], seq.mask[0])
+        fd = preprocess(seq.depth_mm[1], seq.mask[1], seq.intrinsics, cfg.max_points, cfg.silhouette_max_width,
+                        True, cfg.silhouette_dt_factor, cfg.silhouette_dt_margin)
+        x0 = tr._x.copy()
+        x0[JOINT_INDEX["right_hand"]] += [0.25, -0.1, 0.05]  # forearm stretched far beyond its length
+        x, _ = tr._optimize(x0, tr._x, fd, tr.scale, 2, {} if timing else None)
+        b = tr.body
+        length = np.linalg.norm(x[b.links[:, 0]] - x[b.links[:, 1]], axis=1) / (b.link_len * tr.scale)
+        return float((np.abs(length - 1) / tr._link_eps).max())
+
+    assert worst_link(0) > 1.05  # two relaxed iterations leave the stretched forearm too long
+    assert worst_link(20) < 1.01  # cyclic projection: within 1 % of the tolerance band

@@ -394,7 +394,8 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
              pairs, samp_idx, samp_coef, samp_n, samp_cap, inside_ds, labels_ds, table_ds, ds, dt_f, inside, depth_mm, z_rad,
              fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
-             do_links, do_collision, do_silhouette, do_zsurface, work, check_iter=-1, abort_energy=np.inf):
+             do_links, do_collision, do_silhouette, do_zsurface, work, check_iter=-1, abort_energy=np.inf,
+             final_cycles=0):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
     gradient step, cyclic projection; then the final correspondences.
 
@@ -426,6 +427,10 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
         if do_zsurface:
             project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, z_rad, fx, fy, cx, cy,
                              z_tol, z_tol2, z_max, alpha, p0)
+    if do_links:
+        for _ in range(final_cycles):
+            if project_links(x, links, link_target, link_eps, 0.0) == 0:
+                break
     endpoints(x, cap_idx, cap_w, a, b)
     e = correspond(pts, a, b, radii, tau, tau2, corr_cap, corr_t, corr_sdf)
     return w_data * e + w_prior * prior_energy(x, x_prior)

@@ -139,6 +139,15 @@ class TrackerConfig:
     0.893, 0.85 -> 0.879; walks across the view 0.7 -> 0.510, 0.5 -> 0.581."""
 
     # --- constraints ---
+    final_link_cycles: int = 5
+    """After the last iteration, up to this many full (alpha = 0) passes of the link-length
+    projection (fewer if every link is within its range), so that the pose returned keeps its
+    links within their tolerance: with the relaxed projection alone a third of the returned
+    links lay outside it, a hip 40 % off its length.  15-sequence tune split (mean / pooled):
+    0 -> 0.908 / 0.914, 1 -> 0.911 / 0.914, 3 -> 0.911 / 0.918, 5 -> 0.915 / 0.922, 8 -> 0.912 /
+    0.919, 20 -> 0.905 / 0.911; large tuning set (7 replicates) 0 -> 0.896, 5 -> 0.901, 8 ->
+    0.898; walks across the view 0 -> 0.581, 5 -> 0.581, 8 -> 0.562.  Part of the articulated
+    model, so aicp has it too (tune split 0.671 / 0.718 -> 0.723 / 0.764)."""
     link_tolerance: float = 0.12
     """epsilon: links may deviate from h times their reference length by this fraction."""
     radius_scale: float = 0.85

@@ -199,7 +199,7 @@ class Tracker:
                 fd.ds, fd.dt_factor, fd.inside, fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, n_iter, c.step_size, c.momentum,
                 c.relaxation, c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, c.zsurface_tolerance,
                 c.zsurface_tolerance_z2, c.zsurface_max_push, c.silhouette_tolerance / fd.ds,
-                True, c.self_collision, c.silhouette, c.zsurface, self._work, check_iter, abort_energy,
+                True, c.self_collision, c.silhouette, c.zsurface, self._work, check_iter, abort_energy, c.final_link_cycles,
             )
             return x, float(e)
         return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, n_iter, z_rad, timings, check_iter,
@@ -243,6 +243,9 @@ class Tracker:
                                    fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, c.zsurface_tolerance,
                                    c.zsurface_tolerance_z2, c.zsurface_max_push, c.relaxation, p0)
                 t = tick("zsurface", t)
+        for _ in range(c.final_link_cycles):
+            if K.project_links(x, self._links, target, self._link_eps, 0.0) == 0:
+                break
         K.endpoints(x, self._cap_idx, self._cap_w, a, b)
         e = K.correspond(pts, a, b, radii, c.outlier_distance, c.outlier_distance_z2, cc, ct, cs)
         tick("correspondence", t)
