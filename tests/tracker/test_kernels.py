@@ -78,6 +78,21 @@ def test_correspondences_are_the_closest_surface_and_drop_outliers():
             assert cs[i] == pytest.approx(min(d), abs=1e-3)
 
 
+
+@pytest.mark.parametrize("step", [1, 3, 7])
+def test_subsample_energy_is_the_energy_on_the_subsample(step):
+    rng = np.random.default_rng(2)
+    cap_idx, cap_w, _, _ = _arrays()
+    x = _pose()
+    xp = x + rng.normal(scale=0.02, size=x.shape)
+    pts = x[rng.integers(0, len(x), 200)] + rng.normal(scale=0.12, size=(200, 3))  # some beyond tau
+    work = K.make_work(len(x), len(BODY.cap_r), len(pts))
+    K.energy(x, xp, pts, cap_idx, cap_w, BODY.cap_r, 0.1, 0.003, 10.0, 3.0, work)
+    assert (work[2] < 0).any() and (work[2] >= 0).any()
+    e_sub = K.subsample_energy(x, xp, pts, work[2], work[4], step, 0.1, 0.003, 10.0, 3.0)
+    sub = np.ascontiguousarray(pts[::step])
+    assert e_sub == K.energy(x, xp, sub, cap_idx, cap_w, BODY.cap_r, 0.1, 0.003, 10.0, 3.0, work)  # bit for bit
+
 def test_link_projection_satisfies_and_leaves_feasible_alone():
     rng = np.random.default_rng(2)
     x = _pose()

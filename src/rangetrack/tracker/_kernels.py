@@ -445,6 +445,21 @@ def energy(x, x_prior, pts, cap_idx, cap_w, radii, tau, tau2, w_data, w_prior, w
     return w_data * e + w_prior * prior_energy(x, x_prior)
 
 
+@numba.njit(cache=True)
+def subsample_energy(x, x_prior, pts, corr_cap, corr_sdf, step, tau, tau2, w_data, w_prior):
+    """:func:`energy` of ``x`` on ``pts[::step]`` from the correspondences last computed for ``x``
+    on all of ``pts`` (each point's term depends on that point alone): the same value, bit for
+    bit, without a second pass over the capsules."""
+    e = 0.0
+    for i in range(0, pts.shape[0], step):
+        if corr_cap[i] >= 0:
+            e += corr_sdf[i] * corr_sdf[i]
+        else:
+            tau_i = tau + tau2 * pts[i, 2] * pts[i, 2]
+            e += tau_i * tau_i
+    return w_data * e + w_prior * prior_energy(x, x_prior)
+
+
 def make_work(n_joints: int, n_caps: int, n_points: int):
     """Scratch arrays for :func:`optimize` (allocated once per tracker, grown when needed)."""
     return (
@@ -464,7 +479,6 @@ def make_work(n_joints: int, n_caps: int, n_points: int):
         np.zeros(3),
         np.zeros(3),
     )
-
 
 
 @numba.njit(cache=True)

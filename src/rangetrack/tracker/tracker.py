@@ -437,13 +437,15 @@ class Tracker:
                                        self._apply_detections(prev, g), math.log(c.jump_probability * conf)))
             # proposals are optimised on a subsample (at most proposal_points), then scored on all;
             # one still far worse than the smooth update after a few iterations is dropped there
-            sub = np.ascontiguousarray(fd.points[:: max(1, -(-len(fd.points) // c.proposal_points))])
+            sub_step = max(1, -(-len(fd.points) // c.proposal_points))
+            sub = np.ascontiguousarray(fd.points[::sub_step])
             radii = self._radii * self._scale
             abort = np.inf
             best_ok = bool(candidates) and self._feasible(x)  # (nothing to choose from otherwise)
             if candidates and c.proposal_abort_margin is not None:
-                e0 = K.energy(x, prev, sub, self._cap_idx, self._cap_w, radii, c.outlier_distance,
-                              c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
+                # the smooth update's energy on the subsample, from its last correspondences (on all points)
+                e0 = K.subsample_energy(x, prev, fd.points, self._work[2], self._work[4], sub_step, c.outlier_distance,
+                                        c.outlier_distance_z2, self._w_data, self._w_prior)
                 abort = e0 + c.proposal_abort_margin * len(sub)
             for m, start, prior, logp in candidates:
                 reset = m == N_PROPOSALS
