@@ -484,8 +484,14 @@ def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray,
         tracker = Tracker(cfg, intrinsics)
         tracker.step(depth_mm, mask)  # acquisition
         tracker.step(depth_mm, mask)  # tracking, with proposals
-    if tracker._x is not None:  # the limb proposal's kernels run only once a cluster turns up
-        limb_to_cluster(tracker._x, tracker._x[:8].copy())
+    if tracker._x is not None:
+        # kernels that only run once a cluster turns up (the limb proposal's) or a proposal
+        # passes its check (the energy on all points)
+        x = tracker._x
+        limb_to_cluster(x, x[:8].copy())
+        c = tracker.config
+        K.energy(x, x.copy(), np.ascontiguousarray(x[:8]), tracker._cap_idx, tracker._cap_w, tracker._radii,
+                 c.outlier_distance, c.outlier_distance_z2, tracker._w_data, tracker._w_prior, tracker._work)
 
 
 def _segmenter_for(sequence: Sequence):
