@@ -87,8 +87,15 @@ class TrackerConfig:
     accuracy; without limb proposals 0.817)."""
     unexplained_link: float = 0.06
     """Unexplained points closer than this belong to one cluster (metres)."""
-    unexplained_min_points: int = 8
-    """Clusters of fewer unexplained points than this propose nothing."""
+    unexplained_min_fraction: float = 0.006
+    """Clusters holding fewer than this fraction of the frame's points propose nothing (a
+    fraction, not a count: a person far away gives fewer points, and a hand fewer still).
+    Before, a fixed 8 points: a hand 4.5 m away gave 6.  Large tuning set (7 replicates)
+    8 points -> 0.901, 6 points -> 0.899, fraction 0.004 -> 0.904, 0.006 -> 0.908; walks
+    across the view 0.581, 0.602, 0.603, 0.604; 15-sequence tune split (mean / pooled) 0.915 /
+    0.922, 0.918 / 0.926, 0.903 / 0.911, 0.916 / 0.925 (0.008: 0.914 / 0.922)."""
+    unexplained_min_points: int = 3
+    """... and never fewer points than this."""
     limb_candidates: int = 1
     """How many limbs, nearest to the cluster first, are each bent into it as a proposal."""
 

@@ -290,8 +290,9 @@ class Tracker:
         unexplained points, each bent into it; none when every cluster is small."""
         c = self.config
         n = len(fd.points)
+        min_pts = max(c.unexplained_min_points, round(c.unexplained_min_fraction * n))
         cluster = unexplained_cluster(fd.points, self._work[2][:n], self._work[4][:n], c.unexplained_distance,
-                                      c.unexplained_link, c.unexplained_min_points)
+                                      c.unexplained_link, min_pts)
         if cluster is None:
             return []
         return [limb_to_cluster(x, cluster, limb=k) for k in limbs_by_distance(x, cluster)[: c.limb_candidates]]
