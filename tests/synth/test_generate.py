@@ -115,9 +115,10 @@ def test_motion_list_and_benchmark_composition():
     names = list_motions()
     assert set(PROCEDURAL) <= set(names)
     assert {"hand_stand", "cartwheel", "kick", "sit_floor", "tennis_swing", "turn_sideways",
-            "arms_cross", "bend_forward", "wave"} == set(PROCEDURAL)  # fmt: skip
+            "arms_cross", "bend_forward", "wave", "tip_over"} == set(PROCEDURAL)  # fmt: skip
     assert len(BENCHMARK) >= 12
-    assert set(PROCEDURAL) <= {b.motion for b in BENCHMARK}
+    # tip_over is for tuning sets of its own (benchmarks/make_tune_set.py --motions), outside the benchmark
+    assert set(PROCEDURAL) - {"tip_over"} <= {b.motion for b in BENCHMARK}
     assert {"cmu_131_01", "cmu_131_02", "cmu_131_03"} <= {b.motion for b in BENCHMARK}
     for split in ("tune", "test"):
         assert sum(b.sensor == "tof" for b in BENCHMARK if b.split == split) >= 1

@@ -153,6 +153,15 @@ def _cartwheel(direction: float) -> list:
     return keys
 
 
+def _tip_over(direction: float) -> list:
+    """Tipping over sideways (about the camera's view axis) to lie on the floor, and back up."""
+    brace = {"l_sh_abd": 70.0, "r_sh_abd": 70.0, "l_elbow": 15.0, "r_elbow": 15.0, "l_hip_abd": 15.0,
+             "r_hip_abd": 15.0}  # fmt: skip
+    lean = {**brace, "roll": 35.0 * direction, "spine_side": -15.0 * direction}
+    down = {**brace, "roll": 85.0 * direction, "head_pitch": -10.0}
+    return [Key(0.8, lean), Key(0.7, down), Key(1.0, down), Key(0.9, lean), Key(0.7, {}), Key(0.6, {})]
+
+
 _SQUAT = {"pitch": 35.0, "l_hip_flex": 135.0, "r_hip_flex": 135.0, "l_knee": 130.0, "r_knee": 130.0,
           "l_ankle": -30.0, "r_ankle": -30.0, "l_sh_flex": 50.0, "r_sh_flex": 50.0, "spine_bend": 10.0,
           "root_z": -0.1}  # fmt: skip
@@ -224,6 +233,9 @@ PROCEDURAL: dict[str, ProceduralMotion] = {
                          exact=("pitch",), description="kicking up into a hand stand and back down"),
         ProceduralMotion("cartwheel", "hard", (), tuple(_cartwheel(1.0) + _cartwheel(-1.0)),
                          exact=("roll",), description="cart-wheels to the side and back"),
+        ProceduralMotion("tip_over", "hard", (), tuple(_tip_over(1.0) + _tip_over(-1.0)),
+                         exact=("roll",), description="tipping over sideways to lie on the floor, and "
+                         "back up, to either side (for tuning: the body rotates in the image plane)"),
     )
 }  # fmt: skip
 
