@@ -191,3 +191,24 @@ def test_the_final_link_passes_return_links_within_their_tolerance(timing):
 
     assert worst_link(0) > 1.05  # two relaxed iterations leave the stretched forearm too long
     assert worst_link(20) < 1.01  # cyclic projection: within 1 % of the tolerance band
+
+
+def test_legs_with_exchanged_sides_are_relabelled_by_where_the_feet_point():
+    from rangetrack.body.model import swap_sides
+
+    seq = arm_motion_sequence(frames=6)
+    feet = [JOINT_INDEX["left_foot"], JOINT_INDEX["right_foot"]]
+
+    def run(cue):
+        tr = Tracker(TrackerConfig(relabel_cue=cue), seq.intrinsics)
+        tr.step(seq.depth_mm[0], seq.mask[0])
+        tr._x = swap_sides(tr._x, "legs")  # the hips face backwards; the feet still point forwards
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset comes at frame 7)
+        err = np.linalg.norm(poses[-1].joints[feet] - seq.joints[5, feet], axis=1)
+        return err, [p.proposal for p in poses]
+
+    err_on, props_on = run(-0.3)
+    err_off, props_off = run(None)
+    assert 10 in props_on and 10 not in props_off
+    assert (err_on < 0.05).all()  # each foot back on its own side
+    assert (err_off > 0.1).all()  # without the relabelling they stay exchanged

@@ -401,6 +401,53 @@ def trunk_twist(joints: np.ndarray) -> float:
                                  JI["right_shoulder"], JI["left_hip"], JI["right_hip"], JI["neck"]))
 
 
+def toe_facing(joints: np.ndarray) -> tuple[float, float]:
+    """How well the feet point where the hips, and where the shoulders, face: the mean over both
+    feet of the cosine between the foot's direction (ankle to toe tip, perpendicular to the
+    spine) and the hips' (shoulders') forward direction.  Feet point forward: a cue near -1 says
+    the hips' (shoulders') left and right are exchanged, which a front-back symmetric body fits
+    as well as the right labels.
+
+    Parameters
+    ----------
+    joints : ndarray (J, 3), model joints (with the toe tips), camera frame, metres
+
+    Returns
+    -------
+    (cue_hips, cue_shoulders) : floats in [-1, 1]
+    """
+    mid_hip = 0.5 * (joints[JI["left_hip"]] + joints[JI["right_hip"]])
+    up = joints[JI["neck"]] - mid_hip
+    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    cues = []
+    for a, b in (("left_hip", "right_hip"), ("left_shoulder", "right_shoulder")):
+        fwd = np.cross(joints[JI[a]] - joints[JI[b]], up)
+        fwd = fwd / max(float(np.linalg.norm(fwd)), 1e-9)
+        c = 0.0
+        for side in ("left", "right"):
+            v = joints[JI[f"{side}_toe"]] - joints[JI[f"{side}_foot"]]
+            v = v - up * float(v @ up)
+            c += float(v @ fwd) / max(float(np.linalg.norm(v)), 1e-9)
+        cues.append(0.5 * c)
+    return cues[0], cues[1]
+
+
+#: Model joints exchanged between the sides by a relabelling proposal: the legs, the arms.
+SIDE_SWAPS = {
+    "legs": tuple((JI[f"left_{p}"], JI[f"right_{p}"]) for p in ("hip", "knee", "foot", "toe")),
+    "arms": tuple((JI[f"left_{p}"], JI[f"right_{p}"]) for p in ("shoulder", "elbow", "hand")),
+}
+
+
+def swap_sides(joints: np.ndarray, part: str) -> np.ndarray:
+    """A copy of ``joints`` (J, 3) with the left and right joints of ``part`` ("legs" or "arms",
+    :data:`SIDE_SWAPS`) exchanged: the same capsules in space, the other labels."""
+    out = joints.copy()
+    for i, j in SIDE_SWAPS[part]:
+        out[[i, j]] = joints[[j, i]]
+    return out
+
+
 #: The arm configurations of the jump library, as (elbow, hand) directions in body axes
 #: (left, up, forward) for the subject's left arm (the right arm mirrors the first axis):
 #: hanging down, reaching forward towards the camera, raised above the head.

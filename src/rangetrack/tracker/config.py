@@ -74,6 +74,25 @@ class TrackerConfig:
     with the settings below: 0.02 -> 0.828 mean accuracy, 0.002 -> 0.828 with fewer false arm
     jumps on the walk, 0.0005 -> 0.820)."""
 
+    relabel_cue: float | None = -0.3
+    """Relabelling proposal (part of ``jumps``; None: off).  Feet point forwards, and a front-back
+    symmetric body fits the points as well with the legs' (or the arms') left and right
+    exchanged: seen side-on, a track settles with its hips facing backwards and stays so.  The
+    running mean of :func:`rangetrack.body.model.toe_facing` (the feet's direction against the
+    hips' and the shoulders' facing) is kept while the body is upright; when it falls below
+    this, the pose with that half's sides exchanged is a proposal, scored without the jump
+    penalty (the capsules are the same in space: the feet decide the labels, the objective
+    only rejects a relabelling that fits worse).  Walks across the view: off -> 0.604, -0.2 ->
+    0.747, -0.3 -> 0.740, -0.4 -> 0.715; large tuning set (7 replicates) 0.908 at all three;
+    tune split and tip_over set unchanged."""
+    relabel_rate: float = 0.2
+    """Per-frame rate of the running mean of the feet's facing cue (0.1 -> 0.694 and 0.3 ->
+    0.747 on the walks across the view, at cue -0.3)."""
+    relabel_upright: float = 0.7
+    """The cue is kept only while the spine is within acos(this) of the image's up direction
+    (otherwise the running mean restarts): feet point where a person walks, not in a hand
+    stand, where the feet are pointed (a relabelling there took the ToF hand stand of the tune
+    split from 0.782 to 0.716)."""
     reset_orientations: int = 2
     """In how many orientations the reset proposal is tried (each one a candidate, every time
     the reset is scheduled): 1 = upright only; 2 adds upside down with the back to the camera

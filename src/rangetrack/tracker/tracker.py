@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
-from ..body.model import RESET_ROTATIONS
+from ..body.model import RESET_ROTATIONS, swap_sides, toe_facing
 from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -30,6 +30,9 @@ N_PROPOSALS = 7
 DETECTION_PROPOSAL = 8
 #: Proposal number of the data-driven limb proposal (:mod:`rangetrack.tracker.unexplained`).
 LIMB_PROPOSAL = 9
+#: Proposal number of relabelling the legs or the arms (left and right exchanged) when the feet
+#: point backwards (:func:`rangetrack.body.model.toe_facing`).
+RELABEL_PROPOSAL = 10
 
 #: The joints an arm proposal moves, and its shoulder, by proposal number.
 _ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
@@ -72,7 +75,7 @@ class Pose:
         (:data:`rangetrack.body.MODEL_JOINT_NAMES`: the canonical joints and the toe tips)
     scale : float, the body scale h
     proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections,
-        9 the data-driven limb proposal)
+        9 the data-driven limb proposal, 10 the legs' or the arms' sides exchanged)
     objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
     lost : bool, no foreground: the pose was held from the previous frame
     timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
@@ -171,6 +174,7 @@ class Tracker:
         self._scale0 = 1.0
         self._lost = True
         self._frame = 0
+        self._toe_cue = np.zeros(2)  # running means of toe_facing: hips, shoulders
 
     @property
     def scale(self) -> float | None:
@@ -399,6 +403,7 @@ class Tracker:
                         best_x, best_g, best_h, best_ok = x, -e + self._logp0, h, ok
             self._scale = self._scale0 = best_h
             self._lost = False
+            self._toe_cue[:] = 0.0
         else:
             prev = self._x
             x, e = self._optimize(prev, prev, fd, self._scale, c.iterations, stage)
@@ -425,6 +430,14 @@ class Tracker:
                     for orientation in range(min(c.reset_orientations, len(RESET_ROTATIONS))):
                         start = self._reset_on(fd, self._scale, orientation)
                         candidates.append((m, start, start, self._logpm))
+            if c.jumps and c.relabel_cue is not None:
+                # the feet have pointed backwards for a while: the hips' (legs') or the shoulders'
+                # (arms') left and right are exchanged; the relabelled pose has the same capsules in
+                # space, so it carries no jump penalty (it wins unless it fits worse)
+                for k, part in enumerate(("legs", "arms")):
+                    if self._toe_cue[k] < c.relabel_cue:
+                        candidates.append((RELABEL_PROPOSAL, swap_sides(x, part), swap_sides(prev, part),
+                                           self._logp0))
             if detections is not None:
                 det = _as_detections(detections)
                 # each detection is its own partial pose update (one wrong detection must not spoil
@@ -465,6 +478,14 @@ class Tracker:
                 timings["proposals"] = perf_counter() - tp
         self._x = best_x
         self._update_scale(best_x)
+        if c.jumps and c.relabel_cue is not None:
+            # the feet's facing cue, while upright (restarted by a relabelling or a reset)
+            spine = best_x[JI["neck"]] - 0.5 * (best_x[JI["left_hip"]] + best_x[JI["right_hip"]])
+            upright = -spine[1] > c.relabel_upright * float(np.linalg.norm(spine))
+            if best_m in (RELABEL_PROPOSAL, N_PROPOSALS) or not upright:
+                self._toe_cue[:] = 0.0
+            else:
+                self._toe_cue += c.relabel_rate * (np.array(toe_facing(best_x)) - self._toe_cue)
         if not timing:
             timings["optimize"] = perf_counter() - t1 - timings.get("proposals", 0.0)
         return Pose(best_x[:N_JOINTS].copy(), best_x.copy(), self._scale, best_m, float(best_g), False, timings)

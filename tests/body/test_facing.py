@@ -1,0 +1,39 @@
+"""The feet's facing cue and the relabelling of the sides."""
+
+import numpy as np
+
+from rangetrack.body import default_body_model, reset_pose
+from rangetrack.body.model import JI, swap_sides, toe_facing
+
+BODY = default_body_model()
+
+
+def _turned(yaw_deg):
+    """The reset pose turned about the vertical (camera y) axis by ``yaw_deg``."""
+    x = reset_pose(BODY, np.zeros(3), 1.0)
+    a = np.radians(yaw_deg)
+    rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    return x @ rot.T + [0.0, 0.0, 3.0]
+
+
+def test_feet_point_where_the_body_faces_and_against_exchanged_sides():
+    for yaw in (0.0, 60.0, 90.0, -90.0, 180.0):
+        x = _turned(yaw)
+        hips, shoulders = toe_facing(x)
+        assert hips > 0.8 and shoulders > 0.8
+        hips, shoulders = toe_facing(swap_sides(x, "legs"))
+        assert hips < -0.8 and shoulders > 0.8  # the hips now face backwards, the shoulders do not
+        hips, shoulders = toe_facing(swap_sides(x, "arms"))
+        assert hips > 0.8 and shoulders < -0.8
+
+
+def test_swap_sides_exchanges_only_that_half():
+    x = _turned(30.0)
+    legs = swap_sides(x, "legs")
+    assert np.array_equal(legs[JI["left_knee"]], x[JI["right_knee"]])
+    assert np.array_equal(legs[JI["right_toe"]], x[JI["left_toe"]])
+    assert np.array_equal(legs[JI["left_hand"]], x[JI["left_hand"]])
+    assert np.array_equal(swap_sides(legs, "legs"), x)
+    arms = swap_sides(x, "arms")
+    assert np.array_equal(arms[JI["left_shoulder"]], x[JI["right_shoulder"]])
+    assert np.array_equal(arms[JI["left_hip"]], x[JI["left_hip"]])
