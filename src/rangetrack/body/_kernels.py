@@ -152,3 +152,37 @@ def trunk_twist_cos(joints, lsh, rsh, lhip, rhip, neck):
     if na < 1e-9 or nb < 1e-9:
         return 1.0
     return (a0 * b0 + a1 * b1 + a2 * b2) / (na * nb)
+
+
+@numba.njit(cache=True)
+def toe_facing_cues(joints, lhip, rhip, lsh, rsh, neck, lfoot, rfoot, ltoe, rtoe):
+    """:func:`rangetrack.body.model.toe_facing` for the given joint indices: (hips, shoulders)."""
+    up = np.empty(3)
+    for d in range(3):
+        up[d] = joints[neck, d] - 0.5 * (joints[lhip, d] + joints[rhip, d])
+    n = max(np.sqrt(up[0] ** 2 + up[1] ** 2 + up[2] ** 2), 1e-9)
+    for d in range(3):
+        up[d] /= n
+    out = np.zeros(2)
+    fwd = np.empty(3)
+    lr = np.empty(3)
+    v = np.empty(3)
+    for k in range(2):
+        a, b = (lhip, rhip) if k == 0 else (lsh, rsh)
+        for d in range(3):
+            lr[d] = joints[a, d] - joints[b, d]
+        fwd[0] = lr[1] * up[2] - lr[2] * up[1]
+        fwd[1] = lr[2] * up[0] - lr[0] * up[2]
+        fwd[2] = lr[0] * up[1] - lr[1] * up[0]
+        n = max(np.sqrt(fwd[0] ** 2 + fwd[1] ** 2 + fwd[2] ** 2), 1e-9)
+        c = 0.0
+        for foot, toe in ((lfoot, ltoe), (rfoot, rtoe)):
+            for d in range(3):
+                v[d] = joints[toe, d] - joints[foot, d]
+            vu = v[0] * up[0] + v[1] * up[1] + v[2] * up[2]
+            for d in range(3):
+                v[d] -= vu * up[d]
+            nv = max(np.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2), 1e-9)
+            c += (v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2]) / (n * nv)
+        out[k] = 0.5 * c
+    return out

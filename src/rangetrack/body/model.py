@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ._kernels import body_axes, capsule_capsule_distance, trunk_twist_cos
+from ._kernels import body_axes, capsule_capsule_distance, toe_facing_cues, trunk_twist_cos
 from ..joints import JOINT_NAMES
 
 #: The model's joints: the 15 canonical ones, then the toe tips (the feet point forward, which no
@@ -416,20 +416,10 @@ def toe_facing(joints: np.ndarray) -> tuple[float, float]:
     -------
     (cue_hips, cue_shoulders) : floats in [-1, 1]
     """
-    mid_hip = 0.5 * (joints[JI["left_hip"]] + joints[JI["right_hip"]])
-    up = joints[JI["neck"]] - mid_hip
-    up = up / max(float(np.linalg.norm(up)), 1e-9)
-    cues = []
-    for a, b in (("left_hip", "right_hip"), ("left_shoulder", "right_shoulder")):
-        fwd = np.cross(joints[JI[a]] - joints[JI[b]], up)
-        fwd = fwd / max(float(np.linalg.norm(fwd)), 1e-9)
-        c = 0.0
-        for side in ("left", "right"):
-            v = joints[JI[f"{side}_toe"]] - joints[JI[f"{side}_foot"]]
-            v = v - up * float(v @ up)
-            c += float(v @ fwd) / max(float(np.linalg.norm(v)), 1e-9)
-        cues.append(0.5 * c)
-    return cues[0], cues[1]
+    c = toe_facing_cues(np.ascontiguousarray(joints, dtype=np.float64), JI["left_hip"], JI["right_hip"],
+                        JI["left_shoulder"], JI["right_shoulder"], JI["neck"], JI["left_foot"], JI["right_foot"],
+                        JI["left_toe"], JI["right_toe"])
+    return float(c[0]), float(c[1])
 
 
 #: Model joints exchanged between the sides by a relabelling proposal: the legs, the arms.

@@ -507,10 +507,11 @@ def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray,
         tracker.step(depth_mm, mask)  # acquisition
         tracker.step(depth_mm, mask)  # tracking, with proposals
     if tracker._x is not None:
-        # kernels that only run once a cluster turns up (the limb proposal's) or a proposal
-        # passes its check (the energy on all points)
+        # kernels that only run once a cluster turns up (the limb proposal's), a proposal passes
+        # its check (the energy on all points) or the body is upright (the feet's facing cue)
         x = tracker._x
         limb_to_cluster(x, x[:8].copy())
+        toe_facing(x)  # (only while the body is upright)
         c = tracker.config
         K.energy(x, x.copy(), np.ascontiguousarray(x[:8]), tracker._cap_idx, tracker._cap_w, tracker._radii,
                  c.outlier_distance, c.outlier_distance_z2, tracker._w_data, tracker._w_prior, tracker._work)
