@@ -438,6 +438,7 @@ class Tracker:
                     if self._toe_cue[k] < c.relabel_cue:
                         candidates.append((RELABEL_PROPOSAL, swap_sides(x, part), swap_sides(prev, part),
                                            self._logp0))
+                        self._toe_cue[k] = 0.0  # won or lost, the cue starts again
             if detections is not None:
                 det = _as_detections(detections)
                 # each detection is its own partial pose update (one wrong detection must not spoil
@@ -479,7 +480,7 @@ class Tracker:
         self._x = best_x
         self._update_scale(best_x)
         if c.jumps and c.relabel_cue is not None:
-            # the feet's facing cue, while upright (restarted by a relabelling or a reset)
+            # the feet's facing cue, while upright (restarted by a relabelling proposal or a reset)
             spine = best_x[JI["neck"]] - 0.5 * (best_x[JI["left_hip"]] + best_x[JI["right_hip"]])
             upright = -spine[1] > c.relabel_upright * float(np.linalg.norm(spine))
             if best_m in (RELABEL_PROPOSAL, N_PROPOSALS) or not upright:
