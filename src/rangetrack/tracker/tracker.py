@@ -301,6 +301,30 @@ class Tracker:
             return []
         return [limb_to_cluster(x, cluster, limb=k) for k in limbs_by_distance(x, cluster)[: c.limb_candidates]]
 
+    def _relabel_candidates(self, x: np.ndarray, prev: np.ndarray) -> list[tuple]:
+        """The relabelling proposals for the smooth update ``x`` (previous pose ``prev``): where the
+        feet have pointed backwards for a while, the hips' (legs') or the shoulders' (arms') left
+        and right are exchanged.  The relabelled pose has the same capsules in space, so it carries
+        no jump penalty (it wins unless it fits worse).  Each proposal restarts its cue."""
+        out = []
+        for k, part in enumerate(("legs", "arms")):
+            if self._toe_cue[k] < self.config.relabel_cue:
+                out.append((RELABEL_PROPOSAL, swap_sides(x, part), swap_sides(prev, part), self._logp0))
+                self._toe_cue[k] = 0.0  # won or lost, the cue starts again
+        return out
+
+    def _update_toe_cue(self, x: np.ndarray, m: int) -> None:
+        """Running means of :func:`rangetrack.body.model.toe_facing` for the frame's pose ``x``,
+        won by proposal ``m``, kept while the body is upright; restarted otherwise, and after a
+        relabelling or a reset (new labels)."""
+        c = self.config
+        spine = x[JI["neck"]] - 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]])
+        upright = -spine[1] > c.relabel_upright * float(np.linalg.norm(spine))
+        if m in (RELABEL_PROPOSAL, N_PROPOSALS) or not upright:
+            self._toe_cue[:] = 0.0
+        else:
+            self._toe_cue += c.relabel_rate * (np.array(toe_facing(x)) - self._toe_cue)
+
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
         return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
@@ -431,14 +455,7 @@ class Tracker:
                         start = self._reset_on(fd, self._scale, orientation)
                         candidates.append((m, start, start, self._logpm))
             if c.jumps and c.relabel_cue is not None:
-                # the feet have pointed backwards for a while: the hips' (legs') or the shoulders'
-                # (arms') left and right are exchanged; the relabelled pose has the same capsules in
-                # space, so it carries no jump penalty (it wins unless it fits worse)
-                for k, part in enumerate(("legs", "arms")):
-                    if self._toe_cue[k] < c.relabel_cue:
-                        candidates.append((RELABEL_PROPOSAL, swap_sides(x, part), swap_sides(prev, part),
-                                           self._logp0))
-                        self._toe_cue[k] = 0.0  # won or lost, the cue starts again
+                candidates += self._relabel_candidates(x, prev)
             if detections is not None:
                 det = _as_detections(detections)
                 # each detection is its own partial pose update (one wrong detection must not spoil
@@ -480,13 +497,7 @@ class Tracker:
         self._x = best_x
         self._update_scale(best_x)
         if c.jumps and c.relabel_cue is not None:
-            # the feet's facing cue, while upright (restarted by a relabelling proposal or a reset)
-            spine = best_x[JI["neck"]] - 0.5 * (best_x[JI["left_hip"]] + best_x[JI["right_hip"]])
-            upright = -spine[1] > c.relabel_upright * float(np.linalg.norm(spine))
-            if best_m in (RELABEL_PROPOSAL, N_PROPOSALS) or not upright:
-                self._toe_cue[:] = 0.0
-            else:
-                self._toe_cue += c.relabel_rate * (np.array(toe_facing(best_x)) - self._toe_cue)
+            self._update_toe_cue(best_x, best_m)
         if not timing:
             timings["optimize"] = perf_counter() - t1 - timings.get("proposals", 0.0)
         return Pose(best_x[:N_JOINTS].copy(), best_x.copy(), self._scale, best_m, float(best_g), False, timings)
