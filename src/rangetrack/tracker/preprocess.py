@@ -116,13 +116,7 @@ def nearest_inside(inside: np.ndarray, margin: int | None = None) -> tuple[np.nd
 def _nearest_inside_cv2(inside: np.ndarray, margin: int | None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`nearest_inside` with OpenCV's transform (any size; ~5x slower)."""
     h, w = inside.shape
-    v0, v1, u0, u1 = 0, h, 0, w
-    if margin is not None:
-        rows = np.flatnonzero(inside.any(axis=1))
-        if rows.size:
-            cols = np.flatnonzero(inside.any(axis=0))
-            v0, v1 = max(0, rows[0] - margin), min(h, rows[-1] + margin + 1)
-            u0, u1 = max(0, cols[0] - margin), min(w, cols[-1] + margin + 1)
+    v0, v1, u0, u1, _ = bounding_box(inside, -1 if margin is None else margin)
     crop = np.ascontiguousarray(inside[v0:v1, u0:u1])
     hc, wc = crop.shape
     table = np.empty((hc * wc + 1, 2), np.int32)
