@@ -156,14 +156,17 @@ def trunk_twist_cos(joints, lsh, rsh, lhip, rhip, neck):
 
 @numba.njit(cache=True)
 def toe_facing_cues(joints, lhip, rhip, lsh, rsh, neck, lfoot, rfoot, ltoe, rtoe):
-    """:func:`rangetrack.body.model.toe_facing` for the given joint indices: (hips, shoulders)."""
+    """:func:`rangetrack.body.model.toe_facing` for the given joint indices: (hips, shoulders,
+    spine up), the last the cosine between the spine (neck minus mid-hip) and the image's up
+    direction (camera -y)."""
     up = np.empty(3)
     for d in range(3):
         up[d] = joints[neck, d] - 0.5 * (joints[lhip, d] + joints[rhip, d])
     n = max(np.sqrt(up[0] ** 2 + up[1] ** 2 + up[2] ** 2), 1e-9)
     for d in range(3):
         up[d] /= n
-    out = np.zeros(2)
+    out = np.zeros(3)
+    out[2] = -up[1]
     fwd = np.empty(3)
     lr = np.empty(3)
     v = np.empty(3)

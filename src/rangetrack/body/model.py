@@ -416,10 +416,21 @@ def toe_facing(joints: np.ndarray) -> tuple[float, float]:
     -------
     (cue_hips, cue_shoulders) : floats in [-1, 1]
     """
-    c = toe_facing_cues(np.ascontiguousarray(joints, dtype=np.float64), JI["left_hip"], JI["right_hip"],
-                        JI["left_shoulder"], JI["right_shoulder"], JI["neck"], JI["left_foot"], JI["right_foot"],
-                        JI["left_toe"], JI["right_toe"])
+    c = facing_cues(joints)
     return float(c[0]), float(c[1])
+
+
+def facing_cues(joints: np.ndarray) -> np.ndarray:
+    """:func:`toe_facing` and how upright the body is, in one pass.
+
+    Returns
+    -------
+    ndarray (3,): cue_hips, cue_shoulders, and the cosine between the spine (neck minus mid-hip)
+    and the image's up direction (camera -y)
+    """
+    return toe_facing_cues(np.ascontiguousarray(joints, dtype=np.float64), JI["left_hip"], JI["right_hip"],
+                           JI["left_shoulder"], JI["right_shoulder"], JI["neck"], JI["left_foot"], JI["right_foot"],
+                           JI["left_toe"], JI["right_toe"])
 
 
 #: Model joints exchanged between the sides by a relabelling proposal: the legs, the arms.

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
-from ..body.model import RESET_ROTATIONS, swap_sides, toe_facing
+from ..body.model import RESET_ROTATIONS, facing_cues, swap_sides
 from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -318,12 +318,11 @@ class Tracker:
         won by proposal ``m``, kept while the body is upright; restarted otherwise, and after a
         relabelling or a reset (new labels)."""
         c = self.config
-        spine = x[JI["neck"]] - 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]])
-        upright = -spine[1] > c.relabel_upright * float(np.linalg.norm(spine))
-        if m in (RELABEL_PROPOSAL, N_PROPOSALS) or not upright:
+        cues = facing_cues(x)
+        if m in (RELABEL_PROPOSAL, N_PROPOSALS) or not cues[2] > c.relabel_upright:
             self._toe_cue[:] = 0.0
         else:
-            self._toe_cue += c.relabel_rate * (np.array(toe_facing(x)) - self._toe_cue)
+            self._toe_cue += c.relabel_rate * (cues[:2] - self._toe_cue)
 
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
@@ -523,7 +522,7 @@ def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray,
         # its check (the energy on all points) or the body is upright (the feet's facing cue)
         x = tracker._x
         limb_to_cluster(x, x[:8].copy())
-        toe_facing(x)  # (only while the body is upright)
+        facing_cues(x)  # (its running mean is kept only while the body is upright)
         c = tracker.config
         K.energy(x, x.copy(), np.ascontiguousarray(x[:8]), tracker._cap_idx, tracker._cap_w, tracker._radii,
                  c.outlier_distance, c.outlier_distance_z2, tracker._w_data, tracker._w_prior, tracker._work)
