@@ -1,4 +1,5 @@
-"""``--set FIELD=VALUE`` for the benchmark scripts: configuration changes from the command line."""
+"""Command-line values shared by the benchmark scripts: ``--set FIELD=VALUE`` configuration
+changes and ``--resolution WxH``."""
 
 from __future__ import annotations
 
@@ -18,3 +19,9 @@ def parse_set(items: list[str]) -> dict:
         except (ValueError, SyntaxError):
             out[key] = value
     return out
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    """``"320x240"`` -> ``(320, 240)`` (width, height)."""
+    w, h = (int(v) for v in text.lower().split("x"))
+    return w, h

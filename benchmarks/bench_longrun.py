@@ -32,6 +32,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the loop lives beside its test
 
+from _fields import parse_resolution  # noqa: E402  (benchmarks/_fields.py, beside this script)
 from rangetrack.synth import make_sequence  # noqa: E402
 from rangetrack.tracker import TrackerConfig  # noqa: E402
 from tests.reliability.longrun import LoopedSequence, track_long  # noqa: E402
@@ -56,7 +57,7 @@ def main() -> None:
         cv2.setNumThreads(1)
     except ImportError:
         pass
-    w, h = (int(v) for v in args.resolution.lower().split("x"))
+    w, h = parse_resolution(args.resolution)
     base = make_sequence(args.motion, frames=args.loop, seed=0, resolution=(w, h))
     seq = LoopedSequence(base, args.frames)
     cfg = TrackerConfig.preset("full")

@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the scenarios live beside their tests
 
-from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
+from _fields import parse_resolution, parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
 from rangetrack.synth import make_sequence  # noqa: E402
 from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: E402
 from tests.reliability.scenarios import (  # noqa: E402
@@ -118,7 +118,7 @@ def main() -> None:
     ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
                     help="change fields of the full preset (values as Python literals)")
     args = ap.parse_args()
-    w, h = (int(v) for v in args.resolution.lower().split("x"))
+    w, h = parse_resolution(args.resolution)
     changes = parse_set(args.set)
     rows = measure((w, h), args.seeds, TrackerConfig.preset("full").with_(**changes))
     s = summary(rows)

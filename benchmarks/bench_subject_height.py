@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from _fields import parse_resolution  # benchmarks/_fields.py, beside this script
 
 from rangetrack.evaluation.metrics import accuracy, joint_errors
 from rangetrack.synth import make_sequence
@@ -30,7 +31,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=90)
     ap.add_argument("--seeds", type=int, default=2)
     args = ap.parse_args()
-    w, h = (int(v) for v in args.resolution.lower().split("x"))
+    w, h = parse_resolution(args.resolution)
     cfg = TrackerConfig.preset("full")
     random_subject = Subject.random
     print(f"height m  accuracy  final scale h (x 1.70 m)  all finite   [{len(MOTIONS)} motions x {args.seeds} seeds, "

@@ -30,7 +30,7 @@ import time  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
-from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
+from _fields import parse_resolution, parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
 
 from rangetrack.io import ArraySequence, load_sequence_npz  # noqa: E402
 from rangetrack.tracker import STAGES, TrackerConfig, track_sequence, warm_up  # noqa: E402
@@ -134,7 +134,7 @@ def main() -> None:
     n_rounds = max(1, args.rounds)
     results, ratios = {}, {}
     variants = {name: TrackerConfig.preset(name).with_(**changes) for name in ("full", "aicp")}
-    sizes = [tuple(int(v) for v in r.lower().split("x")) for r in args.resolution] or RESOLUTIONS
+    sizes = [parse_resolution(r) for r in args.resolution] or RESOLUTIONS
     for size in sizes:
         seqs = [resample(s, size) for s in base]
         first = seqs[0].frame(0)
