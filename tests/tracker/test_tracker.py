@@ -212,3 +212,19 @@ def test_legs_with_exchanged_sides_are_relabelled_by_where_the_feet_point():
     assert 10 in props_on and 10 not in props_off
     assert (err_on < 0.05).all()  # each foot back on its own side
     assert (err_off > 0.1).all()  # without the relabelling they stay exchanged
+
+
+@pytest.mark.parametrize("frame", [8, 15])
+def test_acquisition_rounds_find_an_arm_held_in_front_of_the_body(frame):
+    # acquired mid-motion, from a frame whose forearm crosses the chest: the reset pose's arm
+    # hangs down, and the 40 acquisition iterations leave the hand far off; the library's
+    # "reaching forward" configuration, tried at acquisition, finds it
+    seq = arm_motion_sequence(frames=16, arm_forward=True)
+    arm = [JOINT_INDEX["right_elbow"], JOINT_INDEX["right_hand"]]
+    errs = {}
+    for rounds in (0, 2):
+        tracker = Tracker(TrackerConfig(acquisition_rounds=rounds), seq.intrinsics)
+        pose = tracker.step(seq.depth_mm[frame], seq.mask[frame])
+        errs[rounds] = joint_errors(pose.joints[None], seq.joints[frame][None])[0]
+    assert errs[0][arm].max() > 0.3
+    assert errs[2][arm].max() < 0.1 and accuracy(errs[2][None]) == 1.0

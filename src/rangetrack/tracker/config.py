@@ -153,6 +153,22 @@ class TrackerConfig:
     data term scaled to all) was worse: tune split 0.879 / 0.887 at 200, 0.882 / 0.895 at 400."""
     init_iterations: int = 40
     """Iterations when (re-)acquiring the person from the reset pose."""
+    acquisition_rounds: int = 0
+    """Rounds of the jump library at (re-)acquisition (part of ``jumps``; 0: off): in each, the
+    acquired pose, each arm configuration of the library and the limb proposal are optimised
+    ``acquisition_iterations`` more, the best fit on all points (a proposal paying a jump's
+    -log P(m)) becoming the pose; a round the pose itself wins ends them.  A person caught
+    mid-motion is seldom in the reset pose: with 2 rounds, a tracker started at every 20th
+    (40th) frame of the tune split (large tuning set) scores 0.707 -> 0.780 (0.695 -> 0.768) on
+    its first frame and 0.788 -> 0.812 (0.784 -> 0.802) over its first 30
+    (``benchmarks/bench_acquisition.py``), and after the person was hidden for a second the
+    median recovery takes 0.5 frames instead of 25.5 (``benchmarks/bench_recovery.py``).  Off
+    by default: whole sequences, which start in a rest pose, lose by it (large tuning set, 7
+    replicates, 0.908 -> 0.903; 64 walks across the view, 5 replicates, 0.647 -> 0.633): the
+    frames after a better first frame track worse, for reasons not found.  Worth it where
+    people come and go (a live camera)."""
+    acquisition_iterations: int = 10
+    """Iterations of each candidate of the acquisition rounds (10 and 20 score the same)."""
     step_size: float = 0.7
     """lambda: gradient step, as a fraction of the diagonal Gauss-Newton step per joint."""
     momentum: float = 0.3

@@ -164,6 +164,7 @@ class Tracker:
         self._w_prior = 1.0 / config.sigma_motion ** 2
         self._logp0 = math.log(1.0 - config.jump_probability)
         self._logpm = math.log(config.jump_probability / N_PROPOSALS)
+        self._jump_cost = self._logp0 - self._logpm  # a jump's -log P(m), over staying put
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -324,6 +325,40 @@ class Tracker:
         else:
             self._toe_cue += c.relabel_rate * (cues[:2] - self._toe_cue)
 
+    def _refine_acquired(self, x: np.ndarray, fd: FrameData, scale: float, stage: dict | None) -> np.ndarray:
+        """Greedy rounds of the jump library on an acquired pose ``x``.
+
+        In each round the pose itself, each arm configuration of the library and the limb
+        proposal (for the largest cluster the pose leaves unexplained) are optimised
+        ``acquisition_iterations`` from their own starts, and the one that fits the points best
+        becomes the pose (the data term on all points, plus a jump's -log P(m) for the
+        proposals: at acquisition there is no previous pose).  A round the pose itself wins
+        ends them."""
+        c = self.config
+        radii = self._radii * scale
+
+        def data_energy(xm):
+            # (also leaves xm's correspondences on all points in the work arrays)
+            return K.energy(xm, xm, fd.points, self._cap_idx, self._cap_w, radii, c.outlier_distance,
+                            c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
+
+        for _ in range(c.acquisition_rounds):
+            starts = [self._arm_jump(m, x, scale) for m in range(1, N_PROPOSALS)]
+            if c.limb_proposals:
+                data_energy(x)  # the cluster is the one x leaves unexplained
+                starts += [start for start, _ in self._limb_candidates(x, fd)]
+            # the pose itself gets as many more iterations as each proposal (a fair comparison)
+            x, _ = self._optimize(x, x, fd, scale, c.acquisition_iterations, stage)
+            e_best, won = data_energy(x), False
+            for start in starts:
+                xm, _ = self._optimize(start, start, fd, scale, c.acquisition_iterations, stage)
+                em = data_energy(xm) + self._jump_cost
+                if em < e_best and self._feasible(xm):
+                    x, e_best, won = xm, em, True
+            if not won:
+                break
+        return x
+
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
         return arm_proposal(x, self.body, scale, side, (m - 1) % 3)
@@ -424,6 +459,8 @@ class Tracker:
                     ok = self._feasible(x)
                     if (ok, -e + self._logp0) > (best_ok, best_g):
                         best_x, best_g, best_h, best_ok = x, -e + self._logp0, h, ok
+            if c.jumps and c.acquisition_rounds > 0:
+                best_x = self._refine_acquired(best_x, fd, best_h, stage)
             self._scale = self._scale0 = best_h
             self._lost = False
             self._toe_cue[:] = 0.0
