@@ -163,10 +163,12 @@ class TrackerConfig:
     its first frame and 0.788 -> 0.812 (0.784 -> 0.802) over its first 30
     (``benchmarks/bench_acquisition.py``), and after the person was hidden for a second the
     median recovery takes 0.5 frames instead of 25.5 (``benchmarks/bench_recovery.py``).  Off
-    by default: whole sequences, which start in a rest pose, lose by it (large tuning set, 7
-    replicates, 0.908 -> 0.903; 64 walks across the view, 5 replicates, 0.647 -> 0.633): the
-    frames after a better first frame track worse, for reasons not found.  Worth it where
-    people come and go (a live camera)."""
+    by default.  Whole sequences, which start in a rest pose, gain nothing: with the
+    acquisition perturbed (``init_iterations`` 36-44, 5 replicates) the large tuning set, the
+    tune split and tip_over score 0.906 / 0.905, 0.916 / 0.915 and 0.776 / 0.777 without /
+    with, and 64 walks across the view 0.647 / 0.633.  It costs about 27 ms per acquisition,
+    which lowers the speed benchmark's ``full`` / ``aicp`` ratio (4 acquisitions in 472 frames)
+    from 0.63 to 0.56.  Worth it where people come and go (a live camera)."""
     acquisition_iterations: int = 10
     """Iterations of each candidate of the acquisition rounds (10 and 20 score the same)."""
     step_size: float = 0.7
