@@ -60,3 +60,20 @@ def test_track_unknown_output_format_exits_2(seq_path, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "rangetrack", "track", str(seq_path), "-o", str(tmp_path / "t.xyz")],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "unknown track format" in proc.stderr
+
+
+def test_acquisition_rounds_reach_the_config_and_bad_values_exit_2(seq_path, tmp_path):
+    import argparse
+
+    from rangetrack.cli._tracking import add_tracker_arguments, config_from_args
+
+    p = argparse.ArgumentParser()
+    add_tracker_arguments(p)
+    assert config_from_args(p.parse_args(["--acquisition-rounds", "2"])).acquisition_rounds == 2
+    assert config_from_args(p.parse_args([])).acquisition_rounds == 0
+    out = tmp_path / "t.npz"
+    assert main(["track", str(seq_path), "-o", str(out), "--no-progress", "--acquisition-rounds", "2"]) == 0
+    proc = subprocess.run([sys.executable, "-m", "rangetrack", "track", str(seq_path), "-o", str(tmp_path / "u.npz"),
+                           "--acquisition-rounds", "-1"], capture_output=True, text=True)
+    assert proc.returncode == 2 and not (tmp_path / "u.npz").exists()
+    assert "--acquisition-rounds" in proc.stderr and "Traceback" not in proc.stderr

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from ..tracker import TrackerConfig
 
 SWITCHES = (
@@ -19,13 +21,29 @@ def add_tracker_arguments(p) -> None:
                    help="full: ray-constrained ICP (default); aicp: the articulated-ICP baseline")
     for name, what in SWITCHES:
         p.add_argument(f"--no-{name.replace('_', '-')}", dest=f"no_{name}", action="store_true", help=f"turn off the {what}")
+    p.add_argument("--acquisition-rounds", type=_rounds, default=0, metavar="N",
+                   help="rounds of the jump library when the person is (re-)acquired (default 0; 2 finds people "
+                        "caught mid-motion better, at about 27 ms per acquisition: see docs/tracker.md)")
+
+
+def _rounds(text: str) -> int:
+    """``--acquisition-rounds``: a whole number, 0 or more."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number of rounds, 0 or more, got {text!r}")
+    return n
 
 
 def config_from_args(args) -> TrackerConfig:
     """The configuration the arguments ask for: the variant's preset, then the switches."""
     cfg = TrackerConfig.preset(args.variant)
-    off = {name: False for name, _ in SWITCHES if getattr(args, f"no_{name}")}
-    return cfg.with_(**off) if off else cfg
+    changes = {name: False for name, _ in SWITCHES if getattr(args, f"no_{name}")}
+    if args.acquisition_rounds:
+        changes["acquisition_rounds"] = args.acquisition_rounds
+    return cfg.with_(**changes) if changes else cfg
 
 
 def variant_label(args) -> str:
