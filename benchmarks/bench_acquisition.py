@@ -67,7 +67,7 @@ def main() -> None:
     jobs = [(f, args.preset, changes, args.every, args.window) for f in files]
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="acquisition", unit="sequence"))
-    print(f"| sequence | starts | first frame | first 5 | window | window >= 0.9 |\n|---|---|---|---|---|---|")
+    print("| sequence | starts | first frame | first 5 | window | window >= 0.9 |\n|---|---|---|---|---|---|")
     rows = []
     for name, err in results:
         if len(err) == 0:
