@@ -221,10 +221,13 @@ def test_acquisition_rounds_find_an_arm_held_in_front_of_the_body(frame):
     # "reaching forward" configuration, tried at acquisition, finds it
     seq = arm_motion_sequence(frames=16, arm_forward=True)
     arm = [JOINT_INDEX["right_elbow"], JOINT_INDEX["right_hand"]]
-    errs = {}
+    errs, objective = {}, {}
     for rounds in (0, 2):
         tracker = Tracker(TrackerConfig(acquisition_rounds=rounds), seq.intrinsics)
         pose = tracker.step(seq.depth_mm[frame], seq.mask[frame])
         errs[rounds] = joint_errors(pose.joints[None], seq.joints[frame][None])[0]
+        objective[rounds] = pose.objective
     assert errs[0][arm].max() > 0.3
     assert errs[2][arm].max() < 0.1 and accuracy(errs[2][None]) == 1.0
+    # the objective reported is the refined pose's: the arm that fits raises it
+    assert np.isfinite(objective[2]) and objective[2] > objective[0]

@@ -325,7 +325,8 @@ class Tracker:
         else:
             self._toe_cue += c.relabel_rate * (cues[:2] - self._toe_cue)
 
-    def _refine_acquired(self, x: np.ndarray, fd: FrameData, scale: float, stage: dict | None) -> np.ndarray:
+    def _refine_acquired(self, x: np.ndarray, fd: FrameData, scale: float,
+                         stage: dict | None) -> tuple[np.ndarray, float]:
         """Greedy rounds of the jump library on an acquired pose ``x``.
 
         In each round the pose itself, each arm configuration of the library and the limb
@@ -333,7 +334,8 @@ class Tracker:
         ``acquisition_iterations`` from their own starts, and the one that fits the points best
         becomes the pose (the data term on all points, plus a jump's -log P(m) for the
         proposals: at acquisition there is no previous pose).  A round the pose itself wins
-        ends them."""
+        ends them.  Returns the pose and its objective G (that data term's negative plus
+        log P(m))."""
         c = self.config
         radii = self._radii * scale
 
@@ -357,7 +359,7 @@ class Tracker:
                     x, e_best, won = xm, em, True
             if not won:
                 break
-        return x
+        return x, -e_best + self._logp0
 
     def _arm_jump(self, m: int, x: np.ndarray, scale: float) -> np.ndarray:
         side = "left" if m <= 3 else "right"
@@ -460,7 +462,7 @@ class Tracker:
                     if (ok, -e + self._logp0) > (best_ok, best_g):
                         best_x, best_g, best_h, best_ok = x, -e + self._logp0, h, ok
             if c.jumps and c.acquisition_rounds > 0:
-                best_x = self._refine_acquired(best_x, fd, best_h, stage)
+                best_x, best_g = self._refine_acquired(best_x, fd, best_h, stage)
             self._scale = self._scale0 = best_h
             self._lost = False
             self._toe_cue[:] = 0.0
