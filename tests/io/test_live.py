@@ -84,3 +84,19 @@ def test_unknown_output_format_refused_before_capture(tmp_path):
 
     with pytest.raises(InputError, match=r"unknown track format '\.txt'"):
         _run(scene_sequence(t=1), str(tmp_path / "x.txt"))
+
+
+def test_live_acquires_with_the_acquisition_rounds_by_default():
+    import argparse
+
+    from rangetrack.camera import Intrinsics
+    from rangetrack.cli import cmd_live
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    cmd_live.register(sub)
+    p = sub.choices["live"]
+    assert p.parse_args(["--camera", "realsense"]).acquisition_rounds == cmd_live.LIVE_ACQUISITION_ROUNDS == 2
+    assert p.parse_args(["--camera", "realsense", "--acquisition-rounds", "0"]).acquisition_rounds == 0
+    intr = Intrinsics(288.0, 288.0, 159.5, 119.5)
+    assert cmd_live._default_tracker("full", intr, 2).config.acquisition_rounds == 2
+    assert cmd_live._default_tracker("full", intr).config.acquisition_rounds == 0

@@ -21,12 +21,12 @@ def add_tracker_arguments(p) -> None:
                    help="full: ray-constrained ICP (default); aicp: the articulated-ICP baseline")
     for name, what in SWITCHES:
         p.add_argument(f"--no-{name.replace('_', '-')}", dest=f"no_{name}", action="store_true", help=f"turn off the {what}")
-    p.add_argument("--acquisition-rounds", type=_rounds, default=0, metavar="N",
+    p.add_argument("--acquisition-rounds", type=rounds_arg, default=0, metavar="N",
                    help="rounds of the jump library when the person is (re-)acquired (default 0; 2 finds people "
                         "caught mid-motion better, at about 27 ms per acquisition: see docs/tracker.md)")
 
 
-def _rounds(text: str) -> int:
+def rounds_arg(text: str) -> int:
     """``--acquisition-rounds``: a whole number, 0 or more."""
     try:
         n = int(text)

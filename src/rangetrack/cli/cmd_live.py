@@ -9,6 +9,7 @@ however long the capture); ``.npz`` and ``.bvh`` need the whole track and are wr
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 import time
@@ -18,10 +19,16 @@ import numpy as np
 from ..errors import InputError
 from ..io import Track, write_track
 from ..io.cameras import CAMERAS, open_camera
+from ._tracking import rounds_arg
 from ..io.export_csv import open_csv_writer
 from ..io.export_jsonl import open_jsonl_writer
 
 STREAMED = {".csv": open_csv_writer, ".jsonl": open_jsonl_writer}
+
+#: A live camera sees people walk in and out, caught mid-motion: the acquisition rounds
+#: (``TrackerConfig.acquisition_rounds``) cut the median recovery after a hidden second from
+#: 25.5 frames to 0.5 (``benchmarks/bench_recovery.py``), for about 27 ms per acquisition.
+LIVE_ACQUISITION_ROUNDS = 2
 
 
 def register(sub) -> None:
@@ -30,6 +37,9 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", help="write the track here (.npz, .csv, .jsonl, .bvh)")
     p.add_argument("--variant", default="full", help="tracker preset (default: full)")
     p.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--acquisition-rounds", type=rounds_arg, default=LIVE_ACQUISITION_ROUNDS, metavar="N",
+                   help=f"rounds of the jump library when a person is (re-)acquired (default {LIVE_ACQUISITION_ROUNDS}: "
+                        "people walk in and out of a live view; 0 as in rangetrack track)")
     p.set_defaults(func=run)
 
 
@@ -57,10 +67,10 @@ def _default_segmenter(intrinsics, shape):
     return Segmenter(intrinsics, shape)
 
 
-def _default_tracker(variant, intrinsics):
+def _default_tracker(variant, intrinsics, acquisition_rounds: int = 0):
     from ..tracker import Tracker, TrackerConfig  # noqa: PLC0415 - loads numba kernels
 
-    return Tracker(TrackerConfig.preset(variant), intrinsics)
+    return Tracker(TrackerConfig.preset(variant).with_(acquisition_rounds=acquisition_rounds), intrinsics)
 
 
 def run_live(camera, output: str | None = None, variant: str = "full", max_frames: int | None = None,
@@ -108,5 +118,6 @@ def run_live(camera, output: str | None = None, variant: str = "full", max_frame
 
 def run(args) -> int:
     with open_camera(args.camera) as camera:
-        run_live(camera, args.output, args.variant, args.frames)
+        run_live(camera, args.output, args.variant, args.frames,
+                 make_tracker=functools.partial(_default_tracker, acquisition_rounds=args.acquisition_rounds))
     return 0

@@ -168,7 +168,7 @@ class TrackerConfig:
     tune split and tip_over score 0.906 / 0.905, 0.916 / 0.915 and 0.776 / 0.777 without /
     with, and 64 walks across the view 0.647 / 0.633.  It costs about 27 ms per acquisition,
     which lowers the speed benchmark's ``full`` / ``aicp`` ratio (4 acquisitions in 472 frames)
-    from 0.63 to 0.56.  Worth it where people come and go (a live camera)."""
+    from 0.63 to 0.56.  Worth it where people come and go: ``rangetrack live`` uses 2."""
     acquisition_iterations: int = 10
     """Iterations of each candidate of the acquisition rounds (10 and 20 score the same)."""
     step_size: float = 0.7
