@@ -38,6 +38,8 @@ def _run(args: tuple[str, str, dict, int, int]) -> tuple[str, np.ndarray]:
     seq = load_sequence_npz(path)
     cfg = TrackerConfig.preset(preset).with_(**changes)
     frames = [seq.frame(i) for i in range(len(seq))]
+    if seq.joints is None or any(f.mask is None for f in frames):
+        raise ValueError(f"{path}: needs a mask on every frame and ground-truth joints (a rendered set)")
     out = []
     for k in range(0, len(seq) - window + 1, every):
         tracker = Tracker(cfg, seq.intrinsics)
@@ -65,8 +67,11 @@ def main() -> None:
     from tqdm import tqdm  # noqa: PLC0415
 
     jobs = [(f, args.preset, changes, args.every, args.window) for f in files]
-    with ProcessPoolExecutor(args.jobs) as pool:
-        results = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="acquisition", unit="sequence"))
+    try:
+        with ProcessPoolExecutor(args.jobs) as pool:
+            results = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc="acquisition", unit="sequence"))
+    except ValueError as e:
+        raise SystemExit(str(e)) from None
     print("| sequence | starts | first frame | first 5 | window | window >= 0.9 |\n|---|---|---|---|---|---|")
     rows = []
     for name, err in results:

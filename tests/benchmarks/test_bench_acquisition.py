@@ -28,3 +28,16 @@ def test_windows_and_table(tmp_path):
     assert last.startswith("# tune full {} every 4 window 5: starts 2 first ")
     proc = subprocess.run([sys.executable, str(SCRIPT), str(tmp_path), "--window", "2"], capture_output=True, text=True)
     assert proc.returncode != 0 and "--window" in proc.stderr
+
+
+def test_a_sequence_without_masks_is_refused_in_one_line(tmp_path):
+    from rangetrack.io import ArraySequence
+
+    (tmp_path / "tune").mkdir()
+    seq = arm_motion_sequence(frames=6)
+    save_sequence_npz(ArraySequence(seq.depth_mm, seq.intrinsics), tmp_path / "tune" / "nomask.npz")
+    proc = subprocess.run([sys.executable, str(SCRIPT), str(tmp_path), "--every", "2", "--window", "5", "--jobs", "1"],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].endswith("nomask.npz: needs a mask on every frame and ground-truth "
+                                                          "joints (a rendered set)")
