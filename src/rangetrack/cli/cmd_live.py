@@ -19,9 +19,9 @@ import numpy as np
 from ..errors import InputError
 from ..io import Track, write_track
 from ..io.cameras import CAMERAS, open_camera
-from ._tracking import rounds_arg
 from ..io.export_csv import open_csv_writer
 from ..io.export_jsonl import open_jsonl_writer
+from ._tracking import rounds_arg
 
 STREAMED = {".csv": open_csv_writer, ".jsonl": open_jsonl_writer}
 
