@@ -182,6 +182,14 @@ class Tracker:
         return self._scale
 
     # ------------------------------------------------------------------ optimisation
+    def _energy(self, x: np.ndarray, x_prior: np.ndarray, fd: FrameData, radii: np.ndarray) -> float:
+        """E = -G (without log P(m)) of ``x`` on all of the frame's points, the motion prior
+        measured from ``x_prior`` (``x`` itself: the data term alone); leaves ``x``'s
+        correspondences in the work arrays."""
+        c = self.config
+        return K.energy(x, np.ascontiguousarray(x_prior), fd.points, self._cap_idx, self._cap_w, radii,
+                        c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
+
     def _optimize(self, x0: np.ndarray, x_prior: np.ndarray, fd: FrameData, scale: float, n_iter: int,
                   timings: dict | None, points: np.ndarray | None = None, check_iter: int = -1,
                   abort_energy: float = np.inf) -> tuple[np.ndarray, float]:
@@ -338,23 +346,17 @@ class Tracker:
         log P(m))."""
         c = self.config
         radii = self._radii * scale
-
-        def data_energy(xm):
-            # (also leaves xm's correspondences on all points in the work arrays)
-            return K.energy(xm, xm, fd.points, self._cap_idx, self._cap_w, radii, c.outlier_distance,
-                            c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
-
         for _ in range(c.acquisition_rounds):
             starts = [self._arm_jump(m, x, scale) for m in range(1, N_PROPOSALS)]
             if c.limb_proposals:
-                data_energy(x)  # the cluster is the one x leaves unexplained
+                self._energy(x, x, fd, radii)  # the cluster is the one x leaves unexplained
                 starts += [start for start, _ in self._limb_candidates(x, fd)]
             # the pose itself gets as many more iterations as each proposal (a fair comparison)
             x, _ = self._optimize(x, x, fd, scale, c.acquisition_iterations, stage)
-            e_best, won = data_energy(x), False
+            e_best, won = self._energy(x, x, fd, radii), False
             for start in starts:
                 xm, _ = self._optimize(start, start, fd, scale, c.acquisition_iterations, stage)
-                em = data_energy(xm) + self._jump_cost
+                em = self._energy(xm, xm, fd, radii) + self._jump_cost
                 if em < e_best and self._feasible(xm):
                     x, e_best, won = xm, em, True
             if not won:
@@ -524,8 +526,7 @@ class Tracker:
                 xm, e_sub = self._optimize(start, prior, fd, self._scale, n_it, None, sub, check, abort)
                 if not np.isfinite(e_sub):
                     continue
-                em = K.energy(xm, np.ascontiguousarray(prior), fd.points, self._cap_idx, self._cap_w, radii,
-                              c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
+                em = self._energy(xm, prior, fd, radii)
                 g = -em + logp
                 ok = self._feasible(xm)
                 if (ok, g) > (best_ok, best_g):
