@@ -190,6 +190,14 @@ class Tracker:
         return K.energy(x, np.ascontiguousarray(x_prior), fd.points, self._cap_idx, self._cap_w, radii,
                         c.outlier_distance, c.outlier_distance_z2, self._w_data, self._w_prior, self._work)
 
+    def _energy_from_last(self, x: np.ndarray, x_prior: np.ndarray, fd: FrameData, step: int = 1) -> float:
+        """:meth:`_energy` of ``x`` on ``fd.points[::step]``, from the correspondences last
+        computed for ``x`` on all of the frame's points (an optimisation on them leaves its
+        pose's in the work arrays): the same value, without another pass over the capsules."""
+        c = self.config
+        return K.subsample_energy(x, x_prior, fd.points, self._work[2], self._work[4], step, c.outlier_distance,
+                                  c.outlier_distance_z2, self._w_data, self._w_prior)
+
     def _optimize(self, x0: np.ndarray, x_prior: np.ndarray, fd: FrameData, scale: float, n_iter: int,
                   timings: dict | None, points: np.ndarray | None = None, check_iter: int = -1,
                   abort_energy: float = np.inf) -> tuple[np.ndarray, float]:
@@ -353,10 +361,10 @@ class Tracker:
                 starts += [start for start, _ in self._limb_candidates(x, fd)]
             # the pose itself gets as many more iterations as each proposal (a fair comparison)
             x, _ = self._optimize(x, x, fd, scale, c.acquisition_iterations, stage)
-            e_best, won = self._energy(x, x, fd, radii), False
+            e_best, won = self._energy_from_last(x, x, fd), False
             for start in starts:
                 xm, _ = self._optimize(start, start, fd, scale, c.acquisition_iterations, stage)
-                em = self._energy(xm, xm, fd, radii) + self._jump_cost
+                em = self._energy_from_last(xm, xm, fd) + self._jump_cost
                 if em < e_best and self._feasible(xm):
                     x, e_best, won = xm, em, True
             if not won:
@@ -516,8 +524,7 @@ class Tracker:
             best_ok = bool(candidates) and self._feasible(x)  # (nothing to choose from otherwise)
             if candidates and c.proposal_abort_margin is not None:
                 # the smooth update's energy on the subsample, from its last correspondences (on all points)
-                e0 = K.subsample_energy(x, prev, fd.points, self._work[2], self._work[4], sub_step, c.outlier_distance,
-                                        c.outlier_distance_z2, self._w_data, self._w_prior)
+                e0 = self._energy_from_last(x, prev, fd, sub_step)
                 abort = e0 + c.proposal_abort_margin * len(sub)
             for m, start, prior, logp in candidates:
                 reset = m == N_PROPOSALS
