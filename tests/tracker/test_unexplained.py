@@ -2,7 +2,7 @@ import numpy as np
 
 from rangetrack.body import default_body_model, reset_pose
 from rangetrack.body.model import JI
-from rangetrack.tracker.unexplained import limb_to_cluster, unexplained_cluster
+from rangetrack.tracker.unexplained import LEG_CAPSULES, limb_to_cluster, unexplained_cluster
 
 
 def test_cluster_is_the_largest_connected_group_of_unexplained_points():
@@ -39,3 +39,43 @@ def test_limb_reaches_into_the_cluster_and_keeps_its_link_lengths():
     assert np.linalg.norm(start[ha] - cluster[-1]) < 0.05
     untouched = [j for j in range(len(x)) if j not in moved]
     assert np.array_equal(start[untouched], x[untouched])
+
+
+def _leg_raised_forward():
+    """A reset pose, and the points of its left thigh raised forward (towards the camera) to
+    the horizontal, the shank hanging from the raised knee: (x, thigh points, shank points,
+    true knee, true foot)."""
+    body = default_body_model()
+    x = reset_pose(body, np.array([0.0, 0.0, 2.5]), 1.0)
+    hp, kn, ft = JI["left_hip"], JI["left_knee"], JI["left_foot"]
+    l1, l2 = np.linalg.norm(x[kn] - x[hp]), np.linalg.norm(x[ft] - x[kn])
+    knee = x[hp] + l1 * np.array([0.0, 0.0, -1.0])  # camera frame: -z is towards the camera
+    foot = knee + l2 * np.array([0.0, 1.0, 0.0])  # y points down
+    t = np.linspace(0.35, 1.0, 15)[:, None]
+    thigh = x[hp] + t * (knee - x[hp]) + [0.0, -0.07, 0.0]  # its upper surface
+    shank = knee + t * (foot - knee) + [0.0, 0.0, -0.05]  # its front surface
+    return x, thigh, shank, knee, foot
+
+
+def test_leg_placements_put_the_knee_into_a_raised_thigh():
+    x, thigh, shank, knee, foot = _leg_raised_forward()
+    hp, kn, ft = JI["left_hip"], JI["left_knee"], JI["left_foot"]
+    legs = [k for k in LEG_CAPSULES]
+    left_leg = min(legs)  # LIMBS: left arm, left leg, right arm, right leg
+    radii = (0.066, 0.043)
+    # only the thigh is unexplained (the hanging model shank still explains the shank's points):
+    # the end-into-the-cluster placement puts the foot into the thigh, the knee nowhere near
+    end_only, _ = limb_to_cluster(x, thigh, limb=left_leg)
+    assert np.linalg.norm(end_only[kn] - knee) > 0.3
+    start, moved = limb_to_cluster(x, thigh, limb=left_leg, own=shank, radii=radii, tau=0.1)
+    assert moved == (kn, ft, JI["left_toe"])
+    # (the knee lands at the thigh's farthest surface point, 7 cm above its axis)
+    assert np.linalg.norm(start[kn] - knee) < 0.1
+    assert np.linalg.norm(start[ft] - foot) < 0.1
+    for a, b in ((hp, kn), (kn, ft)):
+        assert np.isclose(np.linalg.norm(start[a] - start[b]), np.linalg.norm(x[a] - x[b]))
+    # a cluster the end reaches best (a leg kicked forward straight) still gets the end placement
+    straight = x[hp] + np.linspace(0.2, 1.0, 20)[:, None] * (np.linalg.norm(foot - x[hp]) * 0.98) * np.array(
+        [0.0, 0.5, -0.866])
+    kicked, _ = limb_to_cluster(x, straight, limb=left_leg, own=np.zeros((0, 3)) + straight[:1], radii=radii)
+    assert np.linalg.norm(kicked[ft] - straight[-1]) < 0.06

@@ -20,7 +20,7 @@ from ..joints import JOINT_INDEX, N_JOINTS
 from . import _kernels as K
 from .config import TrackerConfig
 from .preprocess import FrameData, preprocess
-from .unexplained import limb_to_cluster, limbs_by_distance, unexplained_cluster
+from .unexplained import LEG_CAPSULES, limb_to_cluster, limbs_by_distance, unexplained_cluster
 
 #: Jump library: m = 1..6 move one arm (left 1-3, right 4-6) to a configuration of
 #: :data:`rangetrack.body.ARM_CONFIGURATIONS`; m = 7 resets the whole body onto the data (upright
@@ -154,6 +154,7 @@ class Tracker:
         self._sn = np.zeros(n_samp, np.int64)
         K.sample_coefs(self._cap_idx, self._cap_w, self._samp_cap, np.ascontiguousarray(b.samples_t),
                        self._sidx, self._scoef, self._sn)
+        self._leg_caps = {k: np.array([b.cap_names.index(n) for n in names]) for k, names in LEG_CAPSULES.items()}
         self._reset_templates: dict = {}
         self._stats_of: FrameData | None = None
         self._stats_val: _FrameStats | None = None
@@ -305,7 +306,7 @@ class Tracker:
             x[:, 1] += top_y - model_top
         return x
 
-    def _limb_candidates(self, x: np.ndarray, fd: FrameData) -> list[tuple[np.ndarray, tuple]]:
+    def _limb_candidates(self, x: np.ndarray, fd: FrameData, scale: float) -> list[tuple[np.ndarray, tuple]]:
         """The limb proposals for pose ``x`` (its correspondences must be the last computed, on
         all of ``fd.points``): the ``limb_candidates`` limbs nearest to the largest cluster of
         unexplained points, each bent into it; none when every cluster is small."""
@@ -316,7 +317,16 @@ class Tracker:
                                       c.unexplained_link, min_pts)
         if cluster is None:
             return []
-        return [limb_to_cluster(x, cluster, limb=k) for k in limbs_by_distance(x, cluster)[: c.limb_candidates]]
+        out = []
+        for k in limbs_by_distance(x, cluster)[: c.limb_candidates]:
+            if c.limb_placements and k in self._leg_caps:
+                caps = self._leg_caps[k]
+                own = fd.points[np.isin(self._work[2][:n], caps)]
+                r = self._radii[caps[:2]] * scale
+                out.append(limb_to_cluster(x, cluster, k, own, (r[0], r[1]), c.outlier_distance))
+            else:
+                out.append(limb_to_cluster(x, cluster, limb=k))
+        return out
 
     def _relabel_candidates(self, x: np.ndarray, prev: np.ndarray) -> list[tuple]:
         """The relabelling proposals for the smooth update ``x`` (previous pose ``prev``): where the
@@ -358,7 +368,7 @@ class Tracker:
             starts = [self._arm_jump(m, x, scale) for m in range(1, N_PROPOSALS)]
             if c.limb_proposals:
                 self._energy(x, x, fd, radii)  # the cluster is the one x leaves unexplained
-                starts += [start for start, _ in self._limb_candidates(x, fd)]
+                starts += [start for start, _ in self._limb_candidates(x, fd, scale)]
             # the pose itself gets as many more iterations as each proposal (a fair comparison)
             x, _ = self._optimize(x, x, fd, scale, c.acquisition_iterations, stage)
             e_best, won = self._energy_from_last(x, x, fd), False
@@ -483,7 +493,7 @@ class Tracker:
             tp = perf_counter()
             candidates = []
             if c.jumps and c.limb_proposals:
-                for start, moved in self._limb_candidates(x, fd):
+                for start, moved in self._limb_candidates(x, fd, self._scale):
                     prior = prev.copy()
                     for j in moved:
                         prior[j] = start[j]

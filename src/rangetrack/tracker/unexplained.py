@@ -151,15 +151,10 @@ def _norm(v):
 
 
 @numba.njit(cache=True)
-def _bend_limb(x, cluster, r, m, e, follower, out):
-    """Two-bone inverse kinematics of the limb (root r, middle m, end e) towards ``cluster``
-    (M, 3): ``out`` (J, 3) := ``x`` with m, e (and ``follower`` if >= 0) moved
-    (:func:`limb_to_cluster`)."""
-    out[:] = x
-    root = x[r].copy()
-    l1 = _norm(x[m] - root)
-    l2 = _norm(x[e] - x[m])
-    reach = l1 + l2
+def _farthest_within(cluster, root, reach):
+    """The point of ``cluster`` farthest from ``root`` but within ``reach``, moved 3 cm further
+    along its ray (a joint sits inside the limb, behind the surface its points lie on); when
+    all lie beyond reach, the point ``reach`` from the root towards the cluster's centre."""
     best = -1.0
     target = np.zeros(3)
     for i in range(cluster.shape[0]):
@@ -167,17 +162,21 @@ def _bend_limb(x, cluster, r, m, e, follower, out):
         if di <= reach and di > best:
             best = di
             target[:] = cluster[i]
-    if best < 0.0:  # all beyond reach: towards the cluster's centre, as far as the limb goes
+    if best < 0.0:
         centre = _centre(cluster)
         target = root + (centre - root) * (reach / max(_norm(centre - root), 1e-9))
-    # the end joint sits inside the limb, behind the surface the points lie on
-    target = target + 0.03 * target / max(_norm(target), 1e-9)
+    return target + 0.03 * target / max(_norm(target), 1e-9)
+
+
+@numba.njit(cache=True)
+def _two_bone(root, mid, target, l1, l2, out_m, out_e):
+    """Two-bone inverse kinematics: ``out_e`` at ``target`` (clamped to the reachable range),
+    ``out_m`` in the plane of ``mid``'s offset from the root-target line."""
     u = target - root
     d = _norm(u)
     d = min(max(d, abs(l1 - l2) + 1e-3, 1e-3), l1 + l2 - 1e-3)
     u = u / max(_norm(u), 1e-9)
-    # bending plane: the current middle joint's offset from the root-end line
-    w = x[m] - root
+    w = mid - root
     bend = w - (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) * u
     if _norm(bend) < 1e-6:  # straight limb: any plane through it (the axis least along u)
         k = 0
@@ -190,13 +189,75 @@ def _bend_limb(x, cluster, r, m, e, follower, out):
     bend = bend / _norm(bend)
     a = (l1 * l1 - l2 * l2 + d * d) / (2 * d)
     h = np.sqrt(max(l1 * l1 - a * a, 0.0))
-    out[m] = root + a * u + h * bend
-    out[e] = root + d * u
+    out_m[:] = root + a * u + h * bend
+    out_e[:] = root + d * u
+
+
+@numba.njit(cache=True)
+def _limb_misfit(points, root, mid, end, r1, r2, tau):
+    """Sum over ``points`` of the squared distance (at most ``tau``) to the surface of the nearer
+    of the limb's two capsules (root-mid radius r1, mid-end r2): how badly a placement of the
+    limb explains them."""
+    s = 0.0
+    for i in range(points.shape[0]):
+        d1 = abs(capsule_signed_distance(points[i], root, mid, r1)[0])
+        d2 = abs(capsule_signed_distance(points[i], mid, end, r2)[0])
+        d = min(d1, d2, tau)
+        s += d * d
+    return s
+
+
+@numba.njit(cache=True)
+def _bend_limb(x, cluster, own, r, m, e, follower, r1, r2, tau, out):
+    """Move the limb (root r, middle m, end e) into ``cluster`` (M, 3): ``out`` (J, 3) := ``x``
+    with m, e (and ``follower`` if >= 0) moved (:func:`limb_to_cluster`).
+
+    Placements: (0) the end at the cluster's farthest reachable point, by two-bone inverse
+    kinematics bent in the current plane; (1) the middle joint at the cluster's farthest point
+    within the first bone's reach, the second bone keeping its direction; (2) the same middle
+    joint, the second bone continuing the first.  With ``own`` (K, 3) points (the limb's points
+    now), the placement that explains them and the cluster best (:func:`_limb_misfit`) wins;
+    with none, placement 0."""
+    out[:] = x
+    root = x[r].copy()
+    l1 = _norm(x[m] - root)
+    l2 = _norm(x[e] - x[m])
+    cand_m = np.empty((3, 3))
+    cand_e = np.empty((3, 3))
+    _two_bone(root, x[m], _farthest_within(cluster, root, l1 + l2), l1, l2, cand_m[0], cand_e[0])
+    best = 0
+    if own.shape[0] > 0:
+        mid = _farthest_within(cluster, root, l1)
+        mid = root + (mid - root) * (l1 / max(_norm(mid - root), 1e-9))
+        cand_m[1] = mid
+        cand_e[1] = mid + (x[e] - x[m])
+        cand_m[2] = mid
+        cand_e[2] = mid + (mid - root) * (l2 / l1)
+        pts = np.concatenate((cluster, own))
+        best_s = np.inf
+        for k in range(3):
+            s = _limb_misfit(pts, root, cand_m[k], cand_e[k], r1, r2, tau)
+            if s < best_s:
+                best, best_s = k, s
+    out[m] = cand_m[best]
+    out[e] = cand_e[best]
     if follower >= 0:
         out[follower] = x[follower] + (out[e] - x[e])
 
 
-def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None) -> tuple[np.ndarray, tuple]:
+#: The legs of :data:`LIMBS` (index -> the names of their thigh, shank and foot capsules,
+#: :attr:`rangetrack.body.BodyModel.cap_names`): the limbs whose proposal compares placements.
+#: (The arms' did too: tennis swings lost 0.05-0.12 of their accuracy.)
+LEG_CAPSULES: dict[int, tuple[str, str, str]] = {
+    k: tuple(f"{side}_{c}" for c in ("thigh", "shank", "foot"))
+    for k, ((r, _, _), _) in enumerate(LIMBS)
+    for side in ("left", "right")
+    if r == JI[f"{side}_hip"]
+}
+
+
+def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None, own: np.ndarray | None = None,
+                    radii: tuple[float, float] = (0.0, 0.0), tau: float = 0.1) -> tuple[np.ndarray, tuple]:
     """Bend the limb nearest to ``cluster`` (or limb number ``limb``) so that it reaches into it.
 
     Parameters
@@ -204,6 +265,12 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None)
     x : ndarray (J, 3), model joints, camera frame, metres
     cluster : ndarray (M, 3), unexplained points
     limb : int or None, index into :data:`LIMBS`; None: the limb nearest to the cluster's centre
+    own : ndarray (K, 3) or None, the points the limb explains now.  Given, three placements are
+        compared (the end into the cluster; the middle joint into it, the second bone keeping
+        its direction or continuing the first) by how well they explain these points and the
+        cluster's; None: the end into the cluster.
+    radii : (float, float), the two bones' capsule radii for that comparison (metres)
+    tau : float, a point's misfit is capped at this distance (metres)
 
     Returns
     -------
@@ -212,8 +279,9 @@ def limb_to_cluster(x: np.ndarray, cluster: np.ndarray, limb: int | None = None)
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     cluster = np.ascontiguousarray(cluster, dtype=np.float64)
+    own = np.zeros((0, 3)) if own is None else np.ascontiguousarray(own, dtype=np.float64)
     k = limbs_by_distance(x, cluster)[0] if limb is None else limb
     (r, m, e), extra = LIMBS[k]
     out = np.empty_like(x)
-    _bend_limb(x, cluster, r, m, e, int(_LIMB_TABLE[k, 3]), out)
+    _bend_limb(x, cluster, own, r, m, e, int(_LIMB_TABLE[k, 3]), float(radii[0]), float(radii[1]), float(tau), out)
     return out, (m, e) + tuple(extra)
