@@ -200,7 +200,8 @@ def test_legs_with_exchanged_sides_are_relabelled_by_where_the_feet_point():
     feet = [JOINT_INDEX["left_foot"], JOINT_INDEX["right_foot"]]
 
     def run(cue):
-        tr = Tracker(TrackerConfig(relabel_cue=cue), seq.intrinsics)
+        # (the trunk proposal off: exchanged hips distort the trunk, and it would compete)
+        tr = Tracker(TrackerConfig(relabel_cue=cue, trunk_refit=None), seq.intrinsics)
         tr.step(seq.depth_mm[0], seq.mask[0])
         tr._x = swap_sides(tr._x, "legs")  # the hips face backwards; the feet still point forwards
         poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset comes at frame 7)
@@ -231,3 +232,25 @@ def test_acquisition_rounds_find_an_arm_held_in_front_of_the_body(frame):
     assert errs[2][arm].max() < 0.1 and accuracy(errs[2][None]) == 1.0
     # the objective reported is the refined pose's: the arm that fits raises it
     assert np.isfinite(objective[2]) and objective[2] > objective[0]
+
+
+def test_a_squeezed_shoulder_is_repaired_by_the_trunk_proposal():
+    seq = arm_motion_sequence(frames=6)
+    ls, le, lh = (JOINT_INDEX[f"left_{p}"] for p in ("shoulder", "elbow", "hand"))
+
+    def run(refit):
+        tr = Tracker(TrackerConfig(trunk_refit=refit), seq.intrinsics)
+        tr.step(seq.depth_mm[0], seq.mask[0])
+        x = tr._x.copy()
+        inward = -np.sign(x[ls, 0] - x[JOINT_INDEX["right_shoulder"], 0])
+        x[[ls, le, lh]] += 0.25 * np.array([0.6 * inward, 1.0, 0.0])  # pushed down and in, the arm with it
+        tr._x = x
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset comes at frame 7)
+        err = np.linalg.norm(poses[-1].joints[ls] - seq.joints[5, ls])
+        return err, [p.proposal for p in poses]
+
+    err_on, props_on = run(0.04)
+    err_off, props_off = run(None)
+    assert 11 in props_on and 11 not in props_off
+    assert err_on < 0.06
+    assert err_off > 0.15  # the smooth updates alone leave it there

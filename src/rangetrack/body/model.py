@@ -449,6 +449,49 @@ def swap_sides(joints: np.ndarray, part: str) -> np.ndarray:
     return out
 
 
+#: The trunk's model joints (:func:`rigid_trunk`), and the joints that follow each of them.
+TRUNK_JOINTS: tuple[int, ...] = tuple(JI[n] for n in ("neck", "torso", "left_shoulder", "right_shoulder",
+                                                      "left_hip", "right_hip"))
+_TRUNK_FOLLOWERS = {
+    JI["neck"]: (JI["head"],),
+    **{JI[f"{s}_shoulder"]: (JI[f"{s}_elbow"], JI[f"{s}_hand"]) for s in ("left", "right")},
+    **{JI[f"{s}_hip"]: (JI[f"{s}_knee"], JI[f"{s}_foot"], JI[f"{s}_toe"]) for s in ("left", "right")},
+}
+
+
+def rigid_trunk(joints: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
+    """The trunk of ``joints`` replaced by the reference trunk, rigidly fitted to it.
+
+    The reference's trunk joints (:data:`TRUNK_JOINTS`) are placed by the rotation and translation
+    that fit them best to the pose's in the least-squares sense (Kabsch); each limb, and the
+    head, moves with its root by the root's displacement.
+
+    Parameters
+    ----------
+    joints : ndarray (J, 3), model joints, camera frame, metres
+    reference : ndarray (J, 3), the reference body at the pose's scale (any position or rotation)
+
+    Returns
+    -------
+    pose : ndarray (J, 3), the pose with the reference trunk
+    rms : float, root-mean-square distance of the pose's trunk joints to the fitted reference's
+        (metres): how far the pose's trunk is from the reference shape
+    """
+    p = joints[list(TRUNK_JOINTS)]
+    q = reference[list(TRUNK_JOINTS)]
+    pc, qc = p.mean(axis=0), q.mean(axis=0)
+    u, _, vt = np.linalg.svd((q - qc).T @ (p - pc))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    fit = (q - qc) @ rot.T + pc
+    out = joints.copy()
+    for k, j in enumerate(TRUNK_JOINTS):
+        out[j] = fit[k]
+        for f in _TRUNK_FOLLOWERS.get(j, ()):
+            out[f] = joints[f] + (fit[k] - joints[j])
+    return out, float(np.sqrt(np.mean(np.sum((fit - p) ** 2, axis=1))))
+
+
 #: The arm configurations of the jump library, as (elbow, hand) directions in body axes
 #: (left, up, forward) for the subject's left arm (the right arm mirrors the first axis):
 #: hanging down, reaching forward towards the camera, raised above the head.

@@ -93,6 +93,18 @@ class TrackerConfig:
     (otherwise the running mean restarts): feet point where a person walks, not in a hand
     stand, where the feet are pointed (a relabelling there took the ToF hand stand of the tune
     split from 0.782 to 0.716)."""
+    trunk_refit: float | None = 0.04
+    """Trunk proposal (part of ``jumps``): when the pose's trunk joints (neck, torso, shoulders,
+    hips) lie more than this times h (metres at h = 1, root-mean-square) from the reference
+    trunk fitted rigidly to them, the pose with that rigid reference trunk (limbs and head moved
+    with their roots, :func:`rangetrack.body.model.rigid_trunk`) is a proposal.  The link
+    tolerance lets a trunk deform, and a deformed one can settle in a local minimum no proposal
+    of the library leads out of (a far, tall subject's left shoulder squeezed into the chest,
+    its upper arm upside down, for a whole walk).  5 replicates (``init_iterations`` 36-44),
+    none / 0.03 (single run) / 0.04 / 0.05 / 0.07: large tuning set 0.905 / 0.910 / 0.915 /
+    0.913 / 0.910, 64 walks across the view 0.654 / - / 0.676 / 0.672 / 0.671; checked on the
+    tune split 0.922 / 0.917 / 0.928 / 0.930 / 0.925 and tip_over 0.777 / - / 0.774 / 0.771 /
+    0.779.  It fires on about 9 % of the frames.  None: off."""
     reset_orientations: int = 2
     """In how many orientations the reset proposal is tried (each one a candidate, every time
     the reset is scheduled): 1 = upright only; 2 adds upside down with the back to the camera

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
-from ..body.model import RESET_ROTATIONS, facing_cues, swap_sides
+from ..body.model import RESET_ROTATIONS, facing_cues, rigid_trunk, swap_sides
 from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -33,6 +33,8 @@ LIMB_PROPOSAL = 9
 #: Proposal number of relabelling the legs or the arms (left and right exchanged) when the feet
 #: point backwards (:func:`rangetrack.body.model.toe_facing`).
 RELABEL_PROPOSAL = 10
+#: Proposal number of the rigid reference trunk (:func:`rangetrack.body.model.rigid_trunk`).
+TRUNK_PROPOSAL = 11
 
 #: The joints an arm proposal moves, and its shoulder, by proposal number.
 _ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
@@ -514,6 +516,11 @@ class Tracker:
                         candidates.append((m, start, start, self._logpm))
             if c.jumps and c.relabel_cue is not None:
                 candidates += self._relabel_candidates(x, prev)
+            if c.jumps and c.trunk_refit is not None:
+                start, rms = rigid_trunk(x, self.body.ref_joints * self._scale)
+                if rms > c.trunk_refit * self._scale:
+                    # a structural repair, like the reset: no motion prior
+                    candidates.append((TRUNK_PROPOSAL, start, start, self._logpm))
             if detections is not None:
                 det = _as_detections(detections)
                 # each detection is its own partial pose update (one wrong detection must not spoil
