@@ -104,7 +104,14 @@ class TrackerConfig:
     none / 0.03 (single run) / 0.04 / 0.05 / 0.07: large tuning set 0.905 / 0.910 / 0.915 /
     0.913 / 0.910, 64 walks across the view 0.654 / - / 0.676 / 0.672 / 0.671; checked on the
     tune split 0.922 / 0.917 / 0.928 / 0.930 / 0.925 and tip_over 0.777 / - / 0.774 / 0.771 /
-    0.779.  It fires on about 9 % of the frames.  None: off."""
+    0.779.  None: off."""
+    trunk_refit_wait: int = 2
+    """After a trunk proposal that lost, the next one comes no sooner than this many frames later,
+    for speed: a subject whose proportions differ from the reference body's keeps a deformed
+    trunk (with no wait the proposal was tried on 69 % of the ToF tennis swing's frames of the
+    test split and won 2; `full` / `aicp` 0.59 -> 0.53 at 320x240).  5 replicates, wait 0 / 2 /
+    4 / 8: large tuning set 0.915 / 0.913 / 0.908 / 0.907, 64 walks 0.676 / 0.672 / 0.664 /
+    0.660, tune split 0.928 / 0.928 / 0.928 / 0.927, tip_over 0.774 / 0.774 / 0.781 / 0.780."""
     reset_orientations: int = 2
     """In how many orientations the reset proposal is tried (each one a candidate, every time
     the reset is scheduled): 1 = upright only; 2 adds upside down with the back to the camera

@@ -179,6 +179,7 @@ class Tracker:
         self._lost = True
         self._frame = 0
         self._toe_cue = np.zeros(2)  # running means of toe_facing: hips, shoulders
+        self._trunk_wait = 0  # frames until the next trunk proposal may come
 
     @property
     def scale(self) -> float | None:
@@ -516,11 +517,13 @@ class Tracker:
                         candidates.append((m, start, start, self._logpm))
             if c.jumps and c.relabel_cue is not None:
                 candidates += self._relabel_candidates(x, prev)
-            if c.jumps and c.trunk_refit is not None:
+            self._trunk_wait -= 1
+            if c.jumps and c.trunk_refit is not None and self._trunk_wait <= 0:
                 start, rms = rigid_trunk(x, self.body.ref_joints * self._scale)
                 if rms > c.trunk_refit * self._scale:
                     # a structural repair, like the reset: no motion prior
                     candidates.append((TRUNK_PROPOSAL, start, start, self._logpm))
+                    self._trunk_wait = c.trunk_refit_wait  # (0 again if it wins, below)
             if detections is not None:
                 det = _as_detections(detections)
                 # each detection is its own partial pose update (one wrong detection must not spoil
@@ -557,6 +560,8 @@ class Tracker:
                     best_x, best_g, best_m, best_ok = xm, g, m, ok
             if candidates:
                 timings["proposals"] = perf_counter() - tp
+        if best_m == TRUNK_PROPOSAL:
+            self._trunk_wait = 0
         self._x = best_x
         self._update_scale(best_x)
         if c.jumps and c.relabel_cue is not None:
