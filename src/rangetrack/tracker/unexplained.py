@@ -5,7 +5,8 @@ outlier distance (a leg swinging towards the camera, an arm crossing in front of
 no pull from its points, which the correspondence step drops as outliers.  This proposal takes
 those points, the largest connected cluster of them, and bends the limb nearest to it (two-bone
 inverse kinematics, the current bending plane kept) so that its end reaches the cluster's point
-farthest from the limb's root.  Like every proposal it is optimised and kept only if its
+farthest from the limb's root; a leg may instead put its knee there (a thigh swinging towards
+the camera), whichever placement explains the cluster's and the leg's own points best.  Like every proposal it is optimised and kept only if its
 objective G is better.
 """
 
@@ -247,7 +248,7 @@ def _bend_limb(x, cluster, own, r, m, e, follower, r1, r2, tau, out):
 
 #: The legs of :data:`LIMBS` (index -> the names of their thigh, shank and foot capsules,
 #: :attr:`rangetrack.body.BodyModel.cap_names`): the limbs whose proposal compares placements.
-#: (The arms' did too: tennis swings lost 0.05-0.12 of their accuracy.)
+#: (Comparing them for the arms too cost the tennis swings 0.05-0.12 of their accuracy.)
 LEG_CAPSULES: dict[int, tuple[str, str, str]] = {
     k: tuple(f"{side}_{c}" for c in ("thigh", "shank", "foot"))
     for k, ((r, _, _), _) in enumerate(LIMBS)
