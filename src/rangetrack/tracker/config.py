@@ -145,8 +145,9 @@ class TrackerConfig:
     placement put the foot there.  5 replicates (``init_iterations`` 36-44), off -> on: tune
     split 0.916 -> 0.922 (its walks towards the camera 0.819 / 0.826 -> 0.899 / 0.916, a kick 0.975 -> 0.919), large
     tuning set 0.906 -> 0.905, 64 walks across the view 0.647 -> 0.654, tip_over 0.776 ->
-    0.777; mid-motion acquisition windows unchanged.  With a fourth placement, the end bent the
-    other way: walks 0.642, large set 0.900; for the arms as well: tune split 0.908
+    0.777; mid-motion acquisition windows unchanged.  Of the three, the end and the straight
+    knee only: walks 0.642, large set 0.900; the straight knee only: 0.626, 0.904; for the arms
+    as well: tune split 0.908
     (tennis swings 0.924 / 0.878 -> 0.834 / 0.759).  Off: the end into the cluster only."""
 
     # --- optimisation, section 4.1 ---
