@@ -449,14 +449,27 @@ def swap_sides(joints: np.ndarray, part: str) -> np.ndarray:
     return out
 
 
-#: The trunk's model joints (:func:`rigid_trunk`), and the joints that follow each of them.
-TRUNK_JOINTS: tuple[int, ...] = tuple(JI[n] for n in ("neck", "torso", "left_shoulder", "right_shoulder",
-                                                      "left_hip", "right_hip"))
-_TRUNK_FOLLOWERS = {
-    JI["neck"]: (JI["head"],),
-    **{JI[f"{s}_shoulder"]: (JI[f"{s}_elbow"], JI[f"{s}_hand"]) for s in ("left", "right")},
-    **{JI[f"{s}_hip"]: (JI[f"{s}_knee"], JI[f"{s}_foot"], JI[f"{s}_toe"]) for s in ("left", "right")},
+#: Children of each joint along the limbs' kinematic chains, model joints by name: a joint moved
+#: on its own carries these along (a body-part detection, the trunk proposal).
+LIMB_CHILDREN: dict[str, tuple[str, ...]] = {
+    "left_shoulder": ("left_elbow", "left_hand"),
+    "left_elbow": ("left_hand",),
+    "right_shoulder": ("right_elbow", "right_hand"),
+    "right_elbow": ("right_hand",),
+    "left_hip": ("left_knee", "left_foot", "left_toe"),
+    "left_knee": ("left_foot", "left_toe"),
+    "left_foot": ("left_toe",),
+    "right_hip": ("right_knee", "right_foot", "right_toe"),
+    "right_knee": ("right_foot", "right_toe"),
+    "right_foot": ("right_toe",),
 }
+
+#: The trunk's model joints (:func:`rigid_trunk`), and the joints that follow each of them: the
+#: limbs of :data:`LIMB_CHILDREN`, and the head its neck.
+_TRUNK_NAMES = ("neck", "torso", "left_shoulder", "right_shoulder", "left_hip", "right_hip")
+TRUNK_JOINTS: tuple[int, ...] = tuple(JI[n] for n in _TRUNK_NAMES)
+_TRUNK_FOLLOWERS = {JI[n]: tuple(JI[c] for c in LIMB_CHILDREN.get(n, ())) for n in _TRUNK_NAMES}
+_TRUNK_FOLLOWERS[JI["neck"]] = (JI["head"],)
 
 
 def rigid_trunk(joints: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
-from ..body.model import RESET_ROTATIONS, facing_cues, rigid_trunk, swap_sides
+from ..body.model import LIMB_CHILDREN, RESET_ROTATIONS, facing_cues, rigid_trunk, swap_sides
 from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -43,19 +43,6 @@ _SHOULDER = {m: JOINT_INDEX[f"{side}_shoulder"] for m, side in zip(range(1, 7), 
 
 STAGES = ("preprocess", "correspondence", "gradient", "links", "collision", "silhouette", "zsurface", "proposals")
 
-#: Children of each joint along the kinematic chains, model joints (a detection moves a joint and these).
-_CHAIN = {
-    "left_shoulder": ("left_elbow", "left_hand"),
-    "left_elbow": ("left_hand",),
-    "right_shoulder": ("right_elbow", "right_hand"),
-    "right_elbow": ("right_hand",),
-    "left_hip": ("left_knee", "left_foot", "left_toe"),
-    "left_knee": ("left_foot", "left_toe"),
-    "left_foot": ("left_toe",),
-    "right_hip": ("right_knee", "right_foot", "right_toe"),
-    "right_knee": ("right_foot", "right_toe"),
-    "right_foot": ("right_toe",),
-}
 
 
 class _FrameStats(NamedTuple):
@@ -396,7 +383,7 @@ class Tracker:
             j = int(row[0])
             delta = row[1:4] - out[j]
             out[j] += delta
-            for child in _CHAIN.get(names[j], ()):
+            for child in LIMB_CHILDREN.get(names[j], ()):
                 out[JI[child]] += delta  # model joints: the toes move with their foot
         return out
 
