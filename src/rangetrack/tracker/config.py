@@ -143,12 +143,12 @@ class TrackerConfig:
     cluster's points and the leg's own best (:func:`rangetrack.tracker.unexplained.limb_to_cluster`).
     A thigh swinging towards the camera leaves its knee's points unexplained, and the end
     placement put the foot there.  5 replicates (``init_iterations`` 36-44), off -> on: tune
-    split 0.916 -> 0.922 (its walks towards the camera 0.819 / 0.826 -> 0.899 / 0.916, a kick 0.975 -> 0.919), large
-    tuning set 0.906 -> 0.905, 64 walks across the view 0.647 -> 0.654, tip_over 0.776 ->
-    0.777; mid-motion acquisition windows unchanged.  Of the three, the end and the straight
-    knee only: walks 0.642, large set 0.900; the straight knee only: 0.626, 0.904; for the arms
-    as well: tune split 0.908
-    (tennis swings 0.924 / 0.878 -> 0.834 / 0.759).  Off: the end into the cluster only."""
+    split 0.916 -> 0.922 (its walks towards the camera 0.819 / 0.826 -> 0.899 / 0.916, a kick
+    0.975 -> 0.919), large tuning set 0.906 -> 0.905, 64 walks across the view 0.647 -> 0.654,
+    tip_over 0.776 -> 0.777; mid-motion acquisition windows unchanged.  Of the three, the end
+    and the straight knee only: walks 0.642, large set 0.900; the straight knee only: 0.626,
+    0.904; for the arms as well: tune split 0.908 (tennis swings 0.924 / 0.878 -> 0.834 /
+    0.759).  Off: the end into the cluster only."""
 
     # --- optimisation, section 4.1 ---
     iterations: int = 10

@@ -6,8 +6,8 @@ no pull from its points, which the correspondence step drops as outliers.  This 
 those points, the largest connected cluster of them, and bends the limb nearest to it (two-bone
 inverse kinematics, the current bending plane kept) so that its end reaches the cluster's point
 farthest from the limb's root; a leg may instead put its knee there (a thigh swinging towards
-the camera), whichever placement explains the cluster's and the leg's own points best.  Like every proposal it is optimised and kept only if its
-objective G is better.
+the camera), whichever placement explains the cluster's and the leg's own points best.  Like
+every proposal it is optimised and kept only if its objective G is better.
 """
 
 from __future__ import annotations
