@@ -189,3 +189,55 @@ def toe_facing_cues(joints, lhip, rhip, lsh, rsh, neck, lfoot, rfoot, ltoe, rtoe
             c += (v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2]) / (n * nv)
         out[k] = 0.5 * c
     return out
+
+
+@numba.njit(cache=True)
+def rigid_trunk_into(joints, reference, trunk, follower_start, followers, out):
+    """Kabsch fit of the reference trunk to the pose's; writes the pose with that trunk.
+
+    Parameters
+    ----------
+    joints : ndarray (J, 3), the pose (camera frame, metres)
+    reference : ndarray (J, 3), the reference body at the pose's scale (any position or rotation)
+    trunk : ndarray (T,) int64, the trunk joints' indices
+    follower_start : ndarray (T + 1,) int64, trunk joint k's followers are
+        ``followers[follower_start[k]:follower_start[k + 1]]``
+    followers : ndarray (F,) int64, joints moved with their trunk joint by its displacement
+    out : ndarray (J, 3), written: the pose with the fitted reference trunk
+
+    Returns
+    -------
+    float, rms distance of the pose's trunk joints to the fitted reference's (metres)
+    """
+    n = trunk.shape[0]
+    pc = np.zeros(3)
+    qc = np.zeros(3)
+    for k in range(n):
+        for d in range(3):
+            pc[d] += joints[trunk[k], d] / n
+            qc[d] += reference[trunk[k], d] / n
+    cov = np.zeros((3, 3))
+    for k in range(n):
+        for a in range(3):
+            for b in range(3):
+                cov[a, b] += (reference[trunk[k], a] - qc[a]) * (joints[trunk[k], b] - pc[b])
+    u, _, vt = np.linalg.svd(cov)
+    rot = vt.T @ u.T
+    if np.linalg.det(rot) < 0.0:
+        for a in range(3):
+            vt[2, a] = -vt[2, a]
+        rot = vt.T @ u.T
+    out[:, :] = joints
+    ss = 0.0
+    for k in range(n):
+        j = trunk[k]
+        for a in range(3):
+            v = pc[a]
+            for b in range(3):
+                v += rot[a, b] * (reference[j, b] - qc[b])
+            shift = v - joints[j, a]
+            ss += shift * shift
+            out[j, a] = v
+            for f in range(follower_start[k], follower_start[k + 1]):
+                out[followers[f], a] = joints[followers[f], a] + shift
+    return np.sqrt(ss / n)

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ._kernels import body_axes, capsule_capsule_distance, toe_facing_cues, trunk_twist_cos
+from ._kernels import body_axes, capsule_capsule_distance, rigid_trunk_into, toe_facing_cues, trunk_twist_cos
 from ..joints import JOINT_NAMES
 
 #: The model's joints: the 15 canonical ones, then the toe tips (the feet point forward, which no
@@ -470,6 +470,10 @@ _TRUNK_NAMES = ("neck", "torso", "left_shoulder", "right_shoulder", "left_hip", 
 TRUNK_JOINTS: tuple[int, ...] = tuple(JI[n] for n in _TRUNK_NAMES)
 _TRUNK_FOLLOWERS = {JI[n]: tuple(JI[c] for c in LIMB_CHILDREN.get(n, ())) for n in _TRUNK_NAMES}
 _TRUNK_FOLLOWERS[JI["neck"]] = (JI["head"],)
+# the same, flattened for the kernel (trunk joint k's followers: index[start[k]:start[k + 1]])
+_TRUNK_INDEX = np.array(TRUNK_JOINTS, dtype=np.int64)
+_TRUNK_FOLLOWER_START = np.cumsum([0] + [len(_TRUNK_FOLLOWERS.get(j, ())) for j in TRUNK_JOINTS]).astype(np.int64)
+_TRUNK_FOLLOWER_INDEX = np.array([f for j in TRUNK_JOINTS for f in _TRUNK_FOLLOWERS.get(j, ())], dtype=np.int64)
 
 
 def rigid_trunk(joints: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
@@ -490,19 +494,11 @@ def rigid_trunk(joints: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, 
     rms : float, root-mean-square distance of the pose's trunk joints to the fitted reference's
         (metres): how far the pose's trunk is from the reference shape
     """
-    p = joints[list(TRUNK_JOINTS)]
-    q = reference[list(TRUNK_JOINTS)]
-    pc, qc = p.mean(axis=0), q.mean(axis=0)
-    u, _, vt = np.linalg.svd((q - qc).T @ (p - pc))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    fit = (q - qc) @ rot.T + pc
-    out = joints.copy()
-    for k, j in enumerate(TRUNK_JOINTS):
-        out[j] = fit[k]
-        for f in _TRUNK_FOLLOWERS.get(j, ()):
-            out[f] = joints[f] + (fit[k] - joints[j])
-    return out, float(np.sqrt(np.mean(np.sum((fit - p) ** 2, axis=1))))
+    out = np.empty_like(joints, dtype=np.float64)
+    rms = rigid_trunk_into(np.ascontiguousarray(joints, dtype=np.float64),
+                           np.ascontiguousarray(reference, dtype=np.float64),
+                           _TRUNK_INDEX, _TRUNK_FOLLOWER_START, _TRUNK_FOLLOWER_INDEX, out)
+    return out, float(rms)
 
 
 #: The arm configurations of the jump library, as (elbow, hand) directions in body axes
