@@ -204,7 +204,7 @@ def test_legs_with_exchanged_sides_are_relabelled_by_where_the_feet_point():
         tr = Tracker(TrackerConfig(relabel_cue=cue, trunk_refit=None), seq.intrinsics)
         tr.step(seq.depth_mm[0], seq.mask[0])
         tr._x = swap_sides(tr._x, "legs")  # the hips face backwards; the feet still point forwards
-        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset comes at frame 7)
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset is tried on the last)
         err = np.linalg.norm(poses[-1].joints[feet] - seq.joints[5, feet], axis=1)
         return err, [p.proposal for p in poses]
 
@@ -245,7 +245,7 @@ def test_a_squeezed_shoulder_is_repaired_by_the_trunk_proposal():
         inward = -np.sign(x[ls, 0] - x[JOINT_INDEX["right_shoulder"], 0])
         x[[ls, le, lh]] += 0.25 * np.array([0.6 * inward, 1.0, 0.0])  # pushed down and in, the arm with it
         tr._x = x
-        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset comes at frame 7)
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, 6)]  # (the reset is tried on the last)
         err = np.linalg.norm(poses[-1].joints[ls] - seq.joints[5, ls])
         return err, [p.proposal for p in poses]
 
@@ -254,3 +254,4 @@ def test_a_squeezed_shoulder_is_repaired_by_the_trunk_proposal():
     assert 11 in props_on and 11 not in props_off
     assert err_on < 0.06
     assert err_off > 0.15  # the smooth updates alone leave it there
+
