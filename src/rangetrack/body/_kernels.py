@@ -192,8 +192,54 @@ def toe_facing_cues(joints, lhip, rhip, lsh, rsh, neck, lfoot, rfoot, ltoe, rtoe
 
 
 @numba.njit(cache=True)
+def rigid_fit(joints, reference, idx, fit):
+    """Kabsch: the reference's joints ``idx`` moved by the rotation and translation that fit
+    them best (least squares) to the pose's.
+
+    Parameters
+    ----------
+    joints : ndarray (J, 3), the pose (camera frame, metres)
+    reference : ndarray (J, 3), the reference body at the pose's scale (any position or rotation)
+    idx : ndarray (T,) int64, the joints fitted
+    fit : ndarray (T, 3), written: the fitted reference joints
+
+    Returns
+    -------
+    float, rms distance of the pose's joints ``idx`` to ``fit`` (metres)
+    """
+    n = idx.shape[0]
+    pc = np.zeros(3)
+    qc = np.zeros(3)
+    for k in range(n):
+        for d in range(3):
+            pc[d] += joints[idx[k], d] / n
+            qc[d] += reference[idx[k], d] / n
+    cov = np.zeros((3, 3))
+    for k in range(n):
+        for a in range(3):
+            for b in range(3):
+                cov[a, b] += (reference[idx[k], a] - qc[a]) * (joints[idx[k], b] - pc[b])
+    u, _, vt = np.linalg.svd(cov)
+    rot = vt.T @ u.T
+    if np.linalg.det(rot) < 0.0:
+        for a in range(3):
+            vt[2, a] = -vt[2, a]
+        rot = vt.T @ u.T
+    ss = 0.0
+    for k in range(n):
+        for a in range(3):
+            v = pc[a]
+            for b in range(3):
+                v += rot[a, b] * (reference[idx[k], b] - qc[b])
+            fit[k, a] = v
+            ss += (v - joints[idx[k], a]) ** 2
+    return np.sqrt(ss / n)
+
+
+@numba.njit(cache=True)
 def rigid_trunk_into(joints, reference, trunk, follower_start, followers, out):
-    """Kabsch fit of the reference trunk to the pose's; writes the pose with that trunk.
+    """The pose with the reference trunk fitted to its own (:func:`rigid_fit`), its followers
+    moved with their trunk joints.
 
     Parameters
     ----------
@@ -209,35 +255,14 @@ def rigid_trunk_into(joints, reference, trunk, follower_start, followers, out):
     -------
     float, rms distance of the pose's trunk joints to the fitted reference's (metres)
     """
-    n = trunk.shape[0]
-    pc = np.zeros(3)
-    qc = np.zeros(3)
-    for k in range(n):
-        for d in range(3):
-            pc[d] += joints[trunk[k], d] / n
-            qc[d] += reference[trunk[k], d] / n
-    cov = np.zeros((3, 3))
-    for k in range(n):
-        for a in range(3):
-            for b in range(3):
-                cov[a, b] += (reference[trunk[k], a] - qc[a]) * (joints[trunk[k], b] - pc[b])
-    u, _, vt = np.linalg.svd(cov)
-    rot = vt.T @ u.T
-    if np.linalg.det(rot) < 0.0:
-        for a in range(3):
-            vt[2, a] = -vt[2, a]
-        rot = vt.T @ u.T
+    fit = np.empty((trunk.shape[0], 3))
+    rms = rigid_fit(joints, reference, trunk, fit)
     out[:, :] = joints
-    ss = 0.0
-    for k in range(n):
+    for k in range(trunk.shape[0]):
         j = trunk[k]
         for a in range(3):
-            v = pc[a]
-            for b in range(3):
-                v += rot[a, b] * (reference[j, b] - qc[b])
-            shift = v - joints[j, a]
-            ss += shift * shift
-            out[j, a] = v
+            shift = fit[k, a] - joints[j, a]
+            out[j, a] = fit[k, a]
             for f in range(follower_start[k], follower_start[k + 1]):
                 out[followers[f], a] = joints[followers[f], a] + shift
-    return np.sqrt(ss / n)
+    return rms
