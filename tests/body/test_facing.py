@@ -37,3 +37,20 @@ def test_swap_sides_exchanges_only_that_half():
     arms = swap_sides(x, "arms")
     assert np.array_equal(arms[JI["left_shoulder"]], x[JI["right_shoulder"]])
     assert np.array_equal(arms[JI["left_hip"]], x[JI["left_hip"]])
+
+
+
+def test_turn_round_faces_the_other_way_with_the_capsules_in_place():
+    from rangetrack.body.model import body_frame, turn_round
+
+    for yaw in (0.0, 75.0, -90.0):
+        x = _turned(yaw)
+        y = turn_round(x)
+        assert body_frame(y)[2] @ body_frame(x)[2] < -0.99  # facing the other way
+        assert min(toe_facing(y)) > 0.8  # its feet point where it now faces
+        # the canonical joints where they were, with the other labels; each foot as long as before
+        assert np.allclose(np.sort(x[:15], axis=0), np.sort(y[:15], axis=0))
+        for side in ("left", "right"):
+            foot, toe = JI[f"{side}_foot"], JI[f"{side}_toe"]
+            assert np.isclose(np.linalg.norm(y[toe] - y[foot]), np.linalg.norm(x[toe] - x[foot]))
+        assert np.allclose(turn_round(y), x)  # twice: back where it was

@@ -99,3 +99,29 @@ def reset_pose_at(body, z: float):
     from rangetrack.body import reset_pose
 
     return reset_pose(body, np.array([0.0, 0.05, z]), 1.0)
+
+
+def side_walk_sequence(frames: int = 40, shape=(120, 160), step: float = 0.025):
+    """The reset body at 3.2 m turned side-on (facing the image's right, +x), gliding forwards
+    by ``step`` metres a frame: a walker seen from the side, without the leg swing.
+
+    Returns an ArraySequence with depth, mask and ground-truth joints.
+    """
+    from rangetrack.io import ArraySequence
+
+    body = default_body_model()
+    h, w = shape
+    intr = Intrinsics(w * 0.9, w * 0.9, w / 2 - 0.5, h / 2 - 0.5)
+    base = reset_pose_at(body, 3.2)
+    centre = base.mean(axis=0)
+    # the reset pose faces the camera (-z); turned a quarter turn about the vertical to face +x
+    rot = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+    turned = (base - centre) @ rot.T + centre
+    depth, masks, joints = [], [], []
+    for t in range(frames):
+        x = turned + [step * (t - frames / 2), 0.0, 0.0]
+        dm, m = render_pose(x, intr, shape)
+        depth.append(dm)
+        masks.append(m)
+        joints.append(x[:15])
+    return ArraySequence(np.stack(depth), intr, mask=np.stack(masks), joints=np.stack(joints), name="side_walk")

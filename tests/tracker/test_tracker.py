@@ -8,7 +8,7 @@ from rangetrack.evaluation.metrics import accuracy, joint_errors
 from rangetrack.joints import JOINT_INDEX
 from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
 
-from .render import arm_motion_sequence
+from .render import arm_motion_sequence, side_walk_sequence
 
 
 def test_tracks_a_moving_arm():
@@ -255,3 +255,23 @@ def test_a_squeezed_shoulder_is_repaired_by_the_trunk_proposal():
     assert err_on < 0.06
     assert err_off > 0.15  # the smooth updates alone leave it there
 
+
+
+def test_a_walker_tracked_turned_round_is_turned_to_face_where_it_walks():
+    from rangetrack.body.model import body_frame, turn_round
+
+    seq = side_walk_sequence(frames=40)  # faces, and glides, to the image's right: 1.0 m in all
+
+    def run(distance):
+        tr = Tracker(TrackerConfig(walk_distance=distance, walk_frames=20), seq.intrinsics)
+        tr.step(seq.depth_mm[0], seq.mask[0])
+        tr._x = turn_round(tr._x)  # tracked facing backwards: it fits the points as well
+        poses = [tr.step(seq.depth_mm[t], seq.mask[t]) for t in range(1, len(seq))]
+        facing = body_frame(poses[-1].model_joints)[2] @ body_frame(seq.joints[-1])[2]
+        return facing, [p.proposal for p in poses]
+
+    facing_on, props_on = run(0.4)
+    facing_off, props_off = run(None)
+    assert facing_off < -0.5 and 12 not in props_off  # stays turned round
+    assert facing_on > 0.5
+    assert 12 in props_on[19:] and 12 not in props_on[:19]  # only once it has walked 20 frames

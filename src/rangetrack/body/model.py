@@ -449,6 +449,24 @@ def swap_sides(joints: np.ndarray, part: str) -> np.ndarray:
     return out
 
 
+
+def turn_round(joints: np.ndarray) -> np.ndarray:
+    """A copy of ``joints`` (J, 3) turned round: the left and right of the legs and of the
+    arms exchanged (:func:`swap_sides`), so the body faces the other way with its capsules where
+    they were, and each foot's toe turned half a turn about its shank (knee to ankle) to point
+    where the body now faces."""
+    out = swap_sides(swap_sides(joints, "legs"), "arms")
+    for side in ("left", "right"):
+        knee, foot, toe = (JI[f"{side}_{p}"] for p in ("knee", "foot", "toe"))
+        axis = out[foot] - out[knee]
+        n = np.linalg.norm(axis)
+        if n < 1e-9:
+            continue
+        axis = axis / n
+        v = out[toe] - out[foot]
+        out[toe] = out[foot] + 2.0 * (v @ axis) * axis - v
+    return out
+
 #: Children of each joint along the limbs' kinematic chains, model joints by name: a joint moved
 #: on its own carries these along (a body-part detection, the trunk proposal).
 LIMB_CHILDREN: dict[str, tuple[str, ...]] = {

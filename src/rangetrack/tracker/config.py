@@ -93,6 +93,27 @@ class TrackerConfig:
     (otherwise the running mean restarts): feet point where a person walks, not in a hand
     stand, where the feet are pointed (a relabelling there took the ToF hand stand of the tune
     split from 0.782 to 0.716)."""
+    walk_distance: float | None = 0.4
+    """Walking-direction proposal (part of ``jumps``, with ``relabel_cue``; None: off).  People
+    walk forwards, and a front-back symmetric body fits a walker turned round (left and right
+    exchanged) as well as the right way: when the hips' centre has moved more than this
+    (metres, across the spine) over the last ``walk_frames`` frames and the body, upright
+    (``relabel_upright``), faces against that motion (cosine below ``relabel_cue``), the pose
+    turned round (:func:`rangetrack.body.model.turn_round`) is a proposal, without the jump
+    penalty.  A person walking backwards is turned round wrongly.  On the tracks of the 64 walks
+    across the view, that cue picked out 277 frames, every one of them tracked turned round
+    (282 of the 619 such frames had moved 0.5 m in 30 frames); on the large tuning set, the
+    tune split and tip_over, none (it first gave false cues at 0.2 m in 15 frames).  5
+    replicates: 64 walks 0.672 -> 0.729 (single run: frames tracked turned round 619 -> 40 of
+    4,700);
+    large set (0.913), tune split (0.928) and tip_over (0.774) unchanged; 0.3 and 0.6 score as
+    0.4 on the walks (single runs)."""
+    walk_frames: int = 30
+    """Frames over which the walking direction is measured."""
+    walk_iterations: int = 10
+    """Iterations of the walking-direction proposal, without the early check (turned round, it
+    fits about as well as the pose until its toes and the trunk's small front-back offsets have
+    settled): 64 walks across the view, single runs, 5 -> 0.722, 10 -> 0.735, 20 -> 0.735."""
     trunk_refit: float | None = 0.04
     """Trunk proposal (part of ``jumps``): when the pose's trunk joints (neck, torso, shoulders,
     hips) lie more than this times h (metres at h = 1, root-mean-square) from the reference

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import math
 import sys
 from dataclasses import dataclass, field
@@ -11,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body import arm_proposal, default_body_model, reset_pose, trunk_twist
-from ..body.model import LIMB_CHILDREN, RESET_ROTATIONS, facing_cues, rigid_trunk, swap_sides
+from ..body.model import LIMB_CHILDREN, RESET_ROTATIONS, body_frame, facing_cues, rigid_trunk, swap_sides, turn_round
 from ..body.model import JI, BodyModel
 from ..camera import Intrinsics
 from ..errors import InputError
@@ -35,6 +36,9 @@ LIMB_PROPOSAL = 9
 RELABEL_PROPOSAL = 10
 #: Proposal number of the rigid reference trunk (:func:`rangetrack.body.model.rigid_trunk`).
 TRUNK_PROPOSAL = 11
+#: Proposal number of the pose turned round to face where it walks
+#: (:func:`rangetrack.body.model.turn_round`).
+WALK_PROPOSAL = 12
 
 #: The joints an arm proposal moves, and its shoulder, by proposal number.
 _ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
@@ -64,7 +68,8 @@ class Pose:
         (:data:`rangetrack.body.MODEL_JOINT_NAMES`: the canonical joints and the toe tips)
     scale : float, the body scale h
     proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections,
-        9 the data-driven limb proposal, 10 the legs' or the arms' sides exchanged)
+        9 the data-driven limb proposal, 10 the legs' or the arms' sides exchanged, 11 the rigid
+        reference trunk, 12 the body turned round to face where it walks)
     objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
     lost : bool, no foreground: the pose was held from the previous frame
     timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
@@ -167,6 +172,7 @@ class Tracker:
         self._frame = 0
         self._toe_cue = np.zeros(2)  # running means of toe_facing: hips, shoulders
         self._trunk_wait = 0  # frames until the next trunk proposal may come
+        self._hips: collections.deque = collections.deque(maxlen=max(1, self.config.walk_frames))  # hips' centres
 
     @property
     def scale(self) -> float | None:
@@ -330,13 +336,31 @@ class Tracker:
                 self._toe_cue[k] = 0.0  # won or lost, the cue starts again
         return out
 
+    def _walk_candidate(self, x: np.ndarray, prev: np.ndarray) -> list[tuple]:
+        """The walking-direction proposal for the smooth update ``x`` (previous pose ``prev``), if
+        the body walks backwards (``walk_distance``); the hips' centres of the last frames are in
+        ``self._hips``."""
+        c = self.config
+        if len(self._hips) < self._hips.maxlen:
+            return []
+        axes = body_frame(x)  # rows: left, up, forward
+        hips = 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]])
+        moved = hips - self._hips[0]
+        moved -= (moved @ axes[1]) * axes[1]
+        dist = float(np.linalg.norm(moved))
+        if dist <= c.walk_distance or moved @ axes[2] >= c.relabel_cue * dist:
+            return []
+        if not facing_cues(x)[2] > c.relabel_upright:
+            return []
+        return [(WALK_PROPOSAL, turn_round(x), turn_round(prev), self._logp0)]
+
     def _update_toe_cue(self, x: np.ndarray, m: int) -> None:
         """Running means of :func:`rangetrack.body.model.toe_facing` for the frame's pose ``x``,
         won by proposal ``m``, kept while the body is upright; restarted otherwise, and after a
         relabelling or a reset (new labels)."""
         c = self.config
         cues = facing_cues(x)
-        if m in (RELABEL_PROPOSAL, N_PROPOSALS) or not cues[2] > c.relabel_upright:
+        if m in (RELABEL_PROPOSAL, WALK_PROPOSAL, N_PROPOSALS) or not cues[2] > c.relabel_upright:
             self._toe_cue[:] = 0.0
         else:
             self._toe_cue += c.relabel_rate * (cues[:2] - self._toe_cue)
@@ -475,6 +499,7 @@ class Tracker:
                 best_x, best_g = self._refine_acquired(best_x, fd, best_h, stage)
             self._scale = self._scale0 = best_h
             self._lost = False
+            self._hips.clear()
             self._toe_cue[:] = 0.0
         else:
             prev = self._x
@@ -504,6 +529,8 @@ class Tracker:
                         candidates.append((m, start, start, self._logpm))
             if c.jumps and c.relabel_cue is not None:
                 candidates += self._relabel_candidates(x, prev)
+                if c.walk_distance is not None:
+                    candidates += self._walk_candidate(x, prev)
             self._trunk_wait -= 1
             if c.jumps and c.trunk_refit is not None and self._trunk_wait <= 0:
                 start, rms = rigid_trunk(x, self.body.ref_joints * self._scale)
@@ -537,6 +564,8 @@ class Tracker:
                 reset = m == N_PROPOSALS
                 n_it = c.reset_iterations if reset else c.proposal_iterations
                 check = c.reset_check_iteration if reset else c.proposal_check_iteration
+                if m == WALK_PROPOSAL:
+                    n_it, check = c.walk_iterations, -1
                 xm, e_sub = self._optimize(start, prior, fd, self._scale, n_it, None, sub, check, abort)
                 if not np.isfinite(e_sub):
                     continue
@@ -550,6 +579,7 @@ class Tracker:
         if best_m == TRUNK_PROPOSAL:
             self._trunk_wait = 0
         self._x = best_x
+        self._hips.append(0.5 * (best_x[JI["left_hip"]] + best_x[JI["right_hip"]]))
         self._update_scale(best_x)
         if c.jumps and c.relabel_cue is not None:
             self._update_toe_cue(best_x, best_m)
