@@ -343,9 +343,10 @@ class Tracker:
         c = self.config
         if len(self._hips) < self._hips.maxlen:
             return []
+        moved = 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]]) - self._hips[0]
+        if moved @ moved <= c.walk_distance ** 2:  # (across the spine it is no longer)
+            return []
         axes = body_frame(x)  # rows: left, up, forward
-        hips = 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]])
-        moved = hips - self._hips[0]
         moved -= (moved @ axes[1]) * axes[1]
         dist = float(np.linalg.norm(moved))
         if dist <= c.walk_distance or moved @ axes[2] >= c.relabel_cue * dist:
