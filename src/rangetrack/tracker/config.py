@@ -93,7 +93,7 @@ class TrackerConfig:
     (otherwise the running mean restarts): feet point where a person walks, not in a hand
     stand, where the feet are pointed (a relabelling there took the ToF hand stand of the tune
     split from 0.782 to 0.716)."""
-    walk_distance: float | None = 0.4
+    walk_distance: float | None = 0.3
     """Walking-direction proposal (part of ``jumps``, with ``relabel_cue``; None: off).  People
     walk forwards, and a front-back symmetric body fits a walker turned round (left and right
     exchanged) as well as the right way: when the hips' centre has moved more than this
@@ -101,14 +101,13 @@ class TrackerConfig:
     (``relabel_upright``), faces against that motion (cosine below ``relabel_cue``), the pose
     turned round (:func:`rangetrack.body.model.turn_round`) is a proposal, without the jump
     penalty.  A person walking backwards is turned round wrongly.  On the tracks of the 64 walks
-    across the view, that cue picked out 277 frames, every one of them tracked turned round
-    (282 of the 619 such frames had moved 0.5 m in 30 frames); on the large tuning set, the
-    tune split and tip_over, none (it first gave false cues at 0.2 m in 15 frames).  5
-    replicates: 64 walks 0.672 -> 0.729 (single run: frames tracked turned round 619 -> 40 of
-    4,700);
-    large set (0.913), tune split (0.928) and tip_over (0.774) unchanged; 0.3 and 0.6 score as
-    0.4 on the walks (single runs)."""
-    walk_frames: int = 30
+    across the view, the cue over 15 frames picked out 307 frames, every one of them tracked
+    turned round (311 of the 761 such frames had moved 0.3 m); on the large tuning set, the
+    tune split and tip_over, none (0.5 m or 0.3 m over 30 frames: none either; 0.2 m over 15
+    frames: 25 false cues).  5 replicates, 64 walks: 0.672 -> 0.729 (0.4 m over 30 frames) ->
+    0.735 (0.3 m over 15: a walker acquired turned round is turned sooner); large set
+    (0.913), tune split (0.928) and tip_over (0.774) unchanged at both."""
+    walk_frames: int = 15
     """Frames over which the walking direction is measured."""
     walk_iterations: int = 10
     """Iterations of the walking-direction proposal, without the early check (turned round, it
