@@ -449,7 +449,6 @@ def swap_sides(joints: np.ndarray, part: str) -> np.ndarray:
     return out
 
 
-
 def turn_round(joints: np.ndarray) -> np.ndarray:
     """A copy of ``joints`` (J, 3) turned round: the left and right of the legs and of the
     arms exchanged (:func:`swap_sides`), so the body faces the other way with its capsules where
@@ -466,6 +465,7 @@ def turn_round(joints: np.ndarray) -> np.ndarray:
         v = out[toe] - out[foot]
         out[toe] = out[foot] + 2.0 * (v @ axis) * axis - v
     return out
+
 
 #: Children of each joint along the limbs' kinematic chains, model joints by name: a joint moved
 #: on its own carries these along (a body-part detection, the trunk proposal).

@@ -40,6 +40,12 @@ TRUNK_PROPOSAL = 11
 #: (:func:`rangetrack.body.model.turn_round`).
 WALK_PROPOSAL = 12
 
+
+def _hips_centre(x: np.ndarray) -> np.ndarray:
+    """The midpoint (3,) of the hips of model joints ``x`` (J, 3)."""
+    return 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]])
+
+
 #: The joints an arm proposal moves, and its shoulder, by proposal number.
 _ARM_JOINTS = {m: (JOINT_INDEX[f"{side}_elbow"], JOINT_INDEX[f"{side}_hand"])
                for m, side in zip(range(1, 7), ["left"] * 3 + ["right"] * 3)}
@@ -343,7 +349,7 @@ class Tracker:
         c = self.config
         if len(self._hips) < self._hips.maxlen:
             return []
-        moved = 0.5 * (x[JI["left_hip"]] + x[JI["right_hip"]]) - self._hips[0]
+        moved = _hips_centre(x) - self._hips[0]
         if moved @ moved <= c.walk_distance ** 2:  # (across the spine it is no longer)
             return []
         axes = body_frame(x)  # rows: left, up, forward
@@ -580,7 +586,7 @@ class Tracker:
         if best_m == TRUNK_PROPOSAL:
             self._trunk_wait = 0
         self._x = best_x
-        self._hips.append(0.5 * (best_x[JI["left_hip"]] + best_x[JI["right_hip"]]))
+        self._hips.append(_hips_centre(best_x))
         self._update_scale(best_x)
         if c.jumps and c.relabel_cue is not None:
             self._update_toe_cue(best_x, best_m)
