@@ -104,8 +104,9 @@ class TrackerConfig:
     across the view, the cue over 15 frames picked out 307 frames, every one of them tracked
     turned round (311 of the 761 such frames had moved 0.3 m); on the large tuning set, the
     tune split and tip_over, none (0.5 m or 0.3 m over 30 frames: none either; 0.2 m over 15
-    frames: 25 false cues, 0.25 m over 10 or 12: 12 and 8; they are steps backwards).  5 replicates, 64 walks: 0.672 -> 0.729 (0.4 m over 30 frames) ->
-    0.735 (0.3 m over 15: a walker acquired turned round is turned sooner); large set
+    frames: 25 false cues, 0.25 m over 10 or 12 frames: 12 and 8, all as a hand stand begins and
+    the hips swing backwards).  5 replicates, 64 walks: 0.672 -> 0.729 (0.4 m over 30 frames)
+    -> 0.735 (0.3 m over 15: a walker acquired turned round is turned sooner); large set
     (0.913), tune split (0.928) and tip_over (0.774) unchanged at both."""
     walk_frames: int = 15
     """Frames over which the walking direction is measured."""
