@@ -74,8 +74,10 @@ def test_leg_placements_put_the_knee_into_a_raised_thigh():
     assert np.linalg.norm(start[ft] - foot) < 0.1
     for a, b in ((hp, kn), (kn, ft)):
         assert np.isclose(np.linalg.norm(start[a] - start[b]), np.linalg.norm(x[a] - x[b]))
-    # a cluster the end reaches best (a leg kicked forward straight) still gets the end placement
-    straight = x[hp] + np.linspace(0.2, 1.0, 20)[:, None] * (np.linalg.norm(foot - x[hp]) * 0.98) * np.array(
-        [0.0, 0.5, -0.866])
-    kicked, _ = limb_to_cluster(x, straight, limb=left_leg, own=np.zeros((0, 3)) + straight[:1], radii=radii)
+    # a leg kicked forward straight (a cluster along the whole leg, the leg still hanging): the
+    # placements are compared and the foot still reaches the cluster's end
+    leg = np.linalg.norm(x[kn] - x[hp]) + np.linalg.norm(x[ft] - x[kn])
+    straight = x[hp] + np.linspace(0.2, 1.0, 20)[:, None] * (0.98 * leg) * np.array([0.0, 0.5, -0.866])
+    hanging = x[hp] + np.linspace(0.1, 0.9, 10)[:, None] * (x[ft] - x[hp])  # the leg's own points now
+    kicked, _ = limb_to_cluster(x, straight, limb=left_leg, own=hanging, radii=radii)
     assert np.linalg.norm(kicked[ft] - straight[-1]) < 0.06
