@@ -39,7 +39,6 @@ def test_swap_sides_exchanges_only_that_half():
     assert np.array_equal(arms[JI["left_hip"]], x[JI["left_hip"]])
 
 
-
 def test_turn_round_faces_the_other_way_with_the_capsules_in_place():
     from rangetrack.body.model import body_frame, turn_round
 

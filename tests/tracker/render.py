@@ -61,16 +61,12 @@ def arm_motion_sequence(frames: int = 16, shape=(120, 160), arm_forward: bool = 
     Returns an ArraySequence with depth, mask and ground-truth joints.
     """
     from rangetrack.body import MODEL_JOINT_NAMES as MJ
-    from rangetrack.io import ArraySequence
 
-    body = default_body_model()
-    h, w = shape
-    intr = Intrinsics(w * 0.9, w * 0.9, w / 2 - 0.5, h / 2 - 0.5)
-    base = reset_pose_at(body, 3.2)
+    base = reset_pose_at(default_body_model(), 3.2)
     sh, el, ha = MJ.index("right_shoulder"), MJ.index("right_elbow"), MJ.index("right_hand")
     upper = np.linalg.norm(base[el] - base[sh])
     fore = np.linalg.norm(base[ha] - base[el])
-    depth, masks, joints = [], [], []
+    poses = []
     for t in range(frames):
         x = base.copy()
         a = np.deg2rad(20 + 70 * t / max(frames - 1, 1))
@@ -85,14 +81,27 @@ def arm_motion_sequence(frames: int = 16, shape=(120, 160), arm_forward: bool = 
             d1 = np.array([-np.sin(a), np.cos(a), 0.0])
             x[el] = x[sh] + upper * d1
             x[ha] = x[el] + fore * d1
+        poses.append(x)
+    empty = range(*gap) if gap is not None else ()
+    return _rendered(poses, shape, "arm", empty)
+
+
+def _rendered(poses, shape, name: str, empty=()):
+    """An ArraySequence of ``poses`` (model joints, each (J, 3)) rendered at ``shape`` by a camera
+    of 0.9 times the width's focal length; frames in ``empty`` have no foreground."""
+    from rangetrack.io import ArraySequence
+
+    h, w = shape
+    intr = Intrinsics(w * 0.9, w * 0.9, w / 2 - 0.5, h / 2 - 0.5)
+    depth, masks = [], []
+    for t, x in enumerate(poses):
         dm, m = render_pose(x, intr, shape)
-        if gap is not None and gap[0] <= t < gap[1]:
-            dm = np.zeros_like(dm)
-            m = np.zeros_like(m)
+        if t in empty:
+            dm, m = np.zeros_like(dm), np.zeros_like(m)
         depth.append(dm)
         masks.append(m)
-        joints.append(x[:15])
-    return ArraySequence(np.stack(depth), intr, mask=np.stack(masks), joints=np.stack(joints), name="arm")
+    joints = np.stack([x[:15] for x in poses])
+    return ArraySequence(np.stack(depth), intr, mask=np.stack(masks), joints=joints, name=name)
 
 
 def reset_pose_at(body, z: float):
@@ -107,21 +116,10 @@ def side_walk_sequence(frames: int = 40, shape=(120, 160), step: float = 0.025):
 
     Returns an ArraySequence with depth, mask and ground-truth joints.
     """
-    from rangetrack.io import ArraySequence
-
-    body = default_body_model()
-    h, w = shape
-    intr = Intrinsics(w * 0.9, w * 0.9, w / 2 - 0.5, h / 2 - 0.5)
-    base = reset_pose_at(body, 3.2)
+    base = reset_pose_at(default_body_model(), 3.2)
     centre = base.mean(axis=0)
     # the reset pose faces the camera (-z); turned a quarter turn about the vertical to face +x
     rot = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
     turned = (base - centre) @ rot.T + centre
-    depth, masks, joints = [], [], []
-    for t in range(frames):
-        x = turned + [step * (t - frames / 2), 0.0, 0.0]
-        dm, m = render_pose(x, intr, shape)
-        depth.append(dm)
-        masks.append(m)
-        joints.append(x[:15])
-    return ArraySequence(np.stack(depth), intr, mask=np.stack(masks), joints=np.stack(joints), name="side_walk")
+    poses = [turned + [step * (t - frames / 2), 0.0, 0.0] for t in range(frames)]
+    return _rendered(poses, shape, "side_walk")

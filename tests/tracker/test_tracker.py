@@ -256,7 +256,6 @@ def test_a_squeezed_shoulder_is_repaired_by_the_trunk_proposal():
     assert err_off > 0.15  # the smooth updates alone leave it there
 
 
-
 def test_a_walker_tracked_turned_round_is_turned_to_face_where_it_walks():
     from rangetrack.body.model import body_frame, turn_round
 

@@ -54,7 +54,6 @@ _SHOULDER = {m: JOINT_INDEX[f"{side}_shoulder"] for m, side in zip(range(1, 7), 
 STAGES = ("preprocess", "correspondence", "gradient", "links", "collision", "silhouette", "zsurface", "proposals")
 
 
-
 class _FrameStats(NamedTuple):
     """Per-frame statistics of the foreground (see :meth:`Tracker._stats`)."""
 
