@@ -165,6 +165,11 @@ class Tracker:
         self._logp0 = math.log(1.0 - config.jump_probability)
         self._logpm = math.log(config.jump_probability / N_PROPOSALS)
         self._jump_cost = self._logp0 - self._logpm  # a jump's -log P(m), over staying put
+        # (iterations, early-check iteration) of a proposal: the reset starts far from the data,
+        # the body turned round fits as well as the pose until it settles (no check)
+        self._budget = (config.proposal_iterations, config.proposal_check_iteration)
+        self._budgets = {N_PROPOSALS: (config.reset_iterations, config.reset_check_iteration),
+                         WALK_PROPOSAL: (config.walk_iterations, -1)}
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -567,11 +572,7 @@ class Tracker:
                 e0 = self._energy_from_last(x, prev, fd, sub_step)
                 abort = e0 + c.proposal_abort_margin * len(sub)
             for m, start, prior, logp in candidates:
-                reset = m == N_PROPOSALS
-                n_it = c.reset_iterations if reset else c.proposal_iterations
-                check = c.reset_check_iteration if reset else c.proposal_check_iteration
-                if m == WALK_PROPOSAL:
-                    n_it, check = c.walk_iterations, -1
+                n_it, check = self._budgets.get(m, self._budget)
                 xm, e_sub = self._optimize(start, prior, fd, self._scale, n_it, None, sub, check, abort)
                 if not np.isfinite(e_sub):
                     continue
