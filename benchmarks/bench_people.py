@@ -44,6 +44,7 @@ import numpy as np  # noqa: E402
 
 RATIO_GOAL = 0.95
 REENTRY_GOAL = 0.90
+VISIBLE_GOAL = 0.85
 FPS_GOAL = 200.0
 
 
@@ -75,6 +76,13 @@ def _pred_arrays(track) -> tuple[np.ndarray, np.ndarray]:
     return np.array([0]), np.asarray(track.joints, dtype=np.float64)[:, None]
 
 
+def _pred_states(track) -> np.ndarray | None:
+    """(T, Q, 15) the track's per-joint states (None without them)."""
+    if getattr(track, "person_ids", None) is not None:
+        return getattr(track, "people_joint_state", None)
+    return None if track.joint_state is None else np.asarray(track.joint_state)[:, None]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("set_dir", nargs="?", default="out/bench")
@@ -90,12 +98,14 @@ def main() -> int:
                     "in sight than this fraction of the image (default 0.001: 77 at 320x240)")  # fmt: skip
     ap.add_argument("--alone-segment", action="store_true", help="track the alone sequences without their "
                     "mask (segmented like the multi-person tracker must)")  # fmt: skip
+    ap.add_argument("--visible-px", type=int, default=800, help="also each person's accuracy over the frames "
+                    "with at least this many of its pixels in sight (default 800: the walker behind's figure)")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write every figure to OUT (JSON)")
     args = ap.parse_args()
 
     from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
-    from rangetrack.evaluation.people import evaluate_people, ignore_hidden  # noqa: PLC0415
+    from rangetrack.evaluation.people import evaluate_people, ignore_hidden, people_joint_visibility  # noqa: PLC0415
     from rangetrack.io import load_sequence_npz  # noqa: PLC0415
     from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
 
@@ -138,7 +148,15 @@ def main() -> int:
         t0 = time.perf_counter()
         ignore = ignore_hidden(seq.extras["people_visible_px"], seq.extras["people_unoccluded_px"], args.min_visible,
                                min_px=int(args.min_px_fraction * seq.width * seq.height))  # fmt: skip
-        r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore)
+        states = visible = None
+        if not args.oracle:
+            states = _pred_states(track)
+            visible = people_joint_visibility(seq.people_joints, seq.people_mask, seq.depth_mm, seq.intrinsics)
+        r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore, pred_states=states,
+                            gt_visible=visible)
+        # each person's accuracy where at least --visible-px of its pixels are in sight (the walker behind)
+        few = seq.extras["people_visible_px"] < args.visible_px
+        r_vis = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore | few)
         stage_s["evaluate"] += time.perf_counter() - t0
         counted = np.isfinite(seq.people_joints).all(axis=-1).any(axis=-1) & ~ignore
         people = []
@@ -159,9 +177,14 @@ def main() -> int:
             known = ~np.isnan(err)
             acc_alone = float(np.mean(err[known] <= 0.10)) if known.any() else float("nan")
             acc = r["per_person"][int(pid)]["accuracy"]
+            pp = r["per_person"][int(pid)]
             people.append({"id": int(pid), "motion": str(seq.extras["people_motion"][k]), "accuracy": acc,
                            "accuracy_alone": acc_alone, "ratio": acc / acc_alone if acc_alone > 0 else float("nan"),
-                           "frames": r["per_person"][int(pid)]["frames"]})  # fmt: skip
+                           "frames": pp["frames"], "accuracy_visible_px": r_vis["per_person"][int(pid)]["accuracy"],
+                           "frames_visible_px": r_vis["per_person"][int(pid)]["frames"],
+                           "hidden_frames": int(np.sum(counted[:, k] & few[:, k])),
+                           **{key: pp[key] for key in ("accuracy_tracked", "accuracy_visible", "joint_state")
+                              if key in pp}})  # fmt: skip
         fps = len(seq) / track_s if track_s > 0 and not args.oracle else float("nan")
         rate = r["reentry_same_id_rate"]
         re_text = f"{r['reentries_same_id']}/{r['reentries']}" if r["reentries"] else "-"
@@ -188,6 +211,27 @@ def main() -> int:
     if ratios.size:
         print(f"accuracy among others / alone: min {np.nanmin(ratios):.3f}, median {np.nanmedian(ratios):.3f}; "
               f"{int(np.sum(ratios >= RATIO_GOAL))}/{ratios.size} people at least {RATIO_GOAL}")  # fmt: skip
+    vis_acc = [(res["name"], p["id"], p["accuracy_visible_px"]) for res in results for p in res["people"]
+               if p["frames_visible_px"] > 0]
+    if vis_acc:
+        low = [f"{n.replace('people_', '')}:{i} {a:.3f}" for n, i, a in vis_acc if not a >= VISIBLE_GOAL]
+        print(f"accuracy where >= {args.visible_px} px in sight: min {min(a for *_, a in vis_acc):.3f}; "
+              f"{sum(a >= VISIBLE_GOAL for *_, a in vis_acc)}/{len(vis_acc)} people at least {VISIBLE_GOAL}"
+              + (f" (below: {', '.join(low)})" if low else ""))  # fmt: skip
+    st = [p for res in results for p in res["people"] if "joint_state" in p]
+    if st:
+        pairs = np.array([p["joint_state"]["pairs"] for p in st], np.float64)
+
+        def pooled(key, sub=None):
+            v = np.array([p[key] if sub is None else p[key][sub] for p in st], np.float64)
+            ok = np.isfinite(v) & (pairs > 0)
+            return float(np.sum(v[ok] * pairs[ok]) / np.sum(pairs[ok])) if ok.any() else float("nan")
+
+        print(f"per-joint states (people's, matched frames; weighted by pairs): accuracy tracked "
+              f"{pooled('accuracy_tracked'):.3f}, visible {pooled('accuracy_visible'):.3f}; tracked precision "
+              f"{pooled('joint_state', 'tracked_precision'):.3f}, recall {pooled('joint_state', 'tracked_recall'):.3f}; "
+              f"inferred precision {pooled('joint_state', 'inferred_precision'):.3f}, recall "
+              f"{pooled('joint_state', 'inferred_recall'):.3f}")  # fmt: skip
     if two and not args.oracle:
         print(f"speed with 2 people at 320x240: {np.mean(two):.1f} fps (goal {FPS_GOAL}; one thread, wall clock)")
     total = sum(stage_s.values())

@@ -118,3 +118,58 @@ def test_bvh_writes_one_file_per_person(tmp_path):
         text = open(p).read()
         assert text.startswith("HIERARCHY") and "Frames: 5" in text
     assert not (tmp_path / "out.bvh").exists()
+
+
+def _with_states(tr: Track) -> Track:
+    t, p = tr.people_joints.shape[:2]
+    state = np.where(np.isfinite(tr.people_joints).all(axis=-1), 2, 0).astype(np.uint8)
+    state[3, 1] = 1  # hidden: the prediction, inferred
+    state[4, 0, :3] = 1  # three joints behind someone nearer
+    conf = np.where(state == 2, 0.9, np.where(state == 1, 0.0, np.nan)).astype(np.float32)
+    tr.people_joint_state, tr.people_joint_confidence = state, conf
+    return tr
+
+
+def test_people_states_round_trip_and_an_older_file_has_none(tmp_path):
+    tr = _with_states(_people_track())
+    save_track_npz(tr, tmp_path / "t.npz")
+    back = load_track_npz(tmp_path / "t.npz")
+    np.testing.assert_array_equal(back.people_joint_state, tr.people_joint_state)
+    np.testing.assert_array_equal(back.people_joint_confidence, tr.people_joint_confidence)
+    assert back.people_joint_state.dtype == np.uint8 and back.people_joint_confidence.dtype == np.float32
+    old = _people_track()  # written before the people's states: read as before, without them
+    save_track_npz(old, tmp_path / "old.npz")
+    assert load_track_npz(tmp_path / "old.npz").people_joint_state is None
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda a: a.pop("people_joint_confidence"), r"has people_joint_state but no 'people_joint_confidence'"),
+    (lambda a: a.update(people_joint_state=a["people_joint_state"][:, :1]),
+     r"people_joint_state has .*, expected \(5, 2, 15\)"),
+    (lambda a: a["people_joint_state"].__setitem__((0, 0, 0), 5), r"people_joint_state holds 5"),
+    (lambda a: a["people_joint_confidence"].__setitem__((0, 0, 0), 1.5), r"people_joint_confidence holds values"),
+    (lambda a: [a.pop(k) for k in ("person_ids", "people_joints", "people_scale", "people_objective")],
+     r"has people_joint_state but no people_joints"),
+])
+def test_malformed_people_states_are_refused(tmp_path, change, message):
+    arrays = track_arrays(_with_states(_people_track()))
+    change(arrays)
+    np.savez(tmp_path / "track.npz", **arrays)
+    with pytest.raises(InputError, match=message):
+        load_track_npz(tmp_path / "track.npz")
+
+
+def test_csv_and_jsonl_carry_the_people_states(tmp_path):
+    tr = _with_states(_people_track())
+    write_track(tr, tmp_path / "p.csv")
+    lines = (tmp_path / "p.csv").read_text().splitlines()
+    assert lines[0] == "frame,time,person,joint,x,y,z,state,confidence"
+    row = next(l for l in lines if l.startswith("3,") and ",7," in l).split(",")
+    assert row[7:] == ["1", "0.000"]
+    joints, _ = load_track_csv(tmp_path / "p.csv")
+    np.testing.assert_allclose(joints, tr.people_joints[:, 0], atol=1e-6)
+    write_track(tr, tmp_path / "p.jsonl")
+    frames = [json.loads(l) for l in (tmp_path / "p.jsonl").read_text().splitlines()]
+    assert frames[3]["people"][1]["state"]["head"] == "inferred"
+    assert frames[4]["people"][0]["state"]["head"] == "inferred" and frames[4]["people"][0]["state"]["left_hip"] == "tracked"
+    assert frames[2]["people"][0]["confidence"]["head"] == pytest.approx(0.9)

@@ -259,7 +259,16 @@ def evaluate_people_sequence(seq, cfg, max_people: int | None, progress: bool = 
     ex = seq.extras
     if "people_visible_px" in ex and "people_unoccluded_px" in ex:
         ignore = ignore_hidden(ex["people_visible_px"], ex["people_unoccluded_px"])
-    out = evaluate_people(pred_ids, pred, gt_ids, gt, gt_ignore=ignore)
+    states = visible = None
+    if track.person_ids is not None and track.people_joint_state is not None:
+        states = track.people_joint_state
+    elif track.person_ids is None and track.joint_state is not None:
+        states = track.joint_state[:, None]
+    if states is not None and seq.person_ids is not None and seq.people_mask is not None:
+        from ..evaluation.people import people_joint_visibility  # noqa: PLC0415
+
+        visible = people_joint_visibility(gt, seq.people_mask, seq.depth_mm, seq.intrinsics)
+    out = evaluate_people(pred_ids, pred, gt_ids, gt, gt_ignore=ignore, pred_states=states, gt_visible=visible)
     out["fps"] = len(seq) / elapsed if elapsed > 0 else float("inf")
     out["track"] = track
     return out

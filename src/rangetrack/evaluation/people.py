@@ -124,6 +124,8 @@ def evaluate_people(
     threshold_m: float = THRESHOLD_M,
     gate_m: float = GATE_M,
     gt_ignore: np.ndarray | None = None,
+    pred_states: np.ndarray | None = None,
+    gt_visible: np.ndarray | None = None,
 ) -> dict:
     """Score a multi-person track against the ground truth.
 
@@ -138,6 +140,10 @@ def evaluate_people(
     gate_m : largest mean joint distance at which a track can stand for a person
     gt_ignore : ndarray (T, P) bool or None, person-frames left out (neither a miss nor, for a
         track matched to them, a false positive; not in the accuracy)
+    pred_states : ndarray (T, Q, 15) int or None, each track's per-joint states (2 tracked, 1
+        inferred, 0 not tracked: a track file's ``people_joint_state``)
+    gt_visible : ndarray (T, P, 15) bool or None, the truth's visible joints
+        (:func:`people_joint_visibility`); with ``pred_states``
 
     Returns
     -------
@@ -150,7 +156,11 @@ def evaluate_people(
         ``reentry_same_id_rate`` (NaN without re-entries), ``id_assignment`` {person id: track
         id or None} (IDF1's), ``per_person`` {person id: {``accuracy``, ``frames``,
         ``matched_frames``, ``mean_error_m``, ``idsw``, ``reentries``, ``reentries_same_id``}},
-        ``threshold_m``, ``gate_m``.
+        ``threshold_m``, ``gate_m``.  With ``pred_states``, also ``accuracy_tracked`` (over the
+        matched joints the track marks tracked), pooled and per person; with ``gt_visible`` too,
+        ``accuracy_visible`` (over the truly visible joints) and ``joint_state``
+        (:func:`rangetrack.evaluation.visibility.state_scores` of the matched tracks' states),
+        pooled and per person.
     """
     gt_ids, gt = _check(gt_ids, gt_joints, "ground truth")
     pred_ids, pred = _check(pred_ids, pred_joints, "track", gt.shape[0])
@@ -247,6 +257,8 @@ def evaluate_people(
             "reentries": r_total,
             "reentries_same_id": r_same,
         }
+    states = {} if pred_states is None else _state_figures(pred_states, gt_visible, gt, pred, match, counted,
+                                                           threshold_m, gt_ids, per_person)
     ratios = np.array(ratios, dtype=np.float64)
     ever_matched_tracks = np.zeros(q, dtype=bool)
     ever_matched_tracks[np.unique(match[true_matches])] = True
@@ -276,7 +288,79 @@ def evaluate_people(
         "per_person": per_person,
         "threshold_m": float(threshold_m),
         "gate_m": float(gate_m),
+        **states,
     }
+
+
+def _state_figures(pred_states, gt_visible, gt, pred, match, counted, threshold_m, gt_ids, per_person) -> dict:
+    """The per-joint states' figures of :func:`evaluate_people` (pooled; per person into ``per_person``)."""
+    from .visibility import state_scores  # noqa: PLC0415
+
+    t_count, p = counted.shape
+    states = np.asarray(pred_states)
+    if states.shape != pred.shape[:3]:
+        raise InputError("pred_states", f"shape {states.shape}, expected {pred.shape[:3]}")
+    vis = None if gt_visible is None else np.asarray(gt_visible, dtype=bool)
+    if vis is not None and vis.shape != gt.shape[:3]:
+        raise InputError("gt_visible", f"shape {vis.shape}, expected {gt.shape[:3]}")
+    # each person's matched track's states and errors, (T, P, 15); unmatched or not counted: left out
+    err = np.full(gt.shape[:3], np.nan)
+    st = np.zeros(gt.shape[:3], np.uint8)
+    tt, kk = np.nonzero((match >= 0) & counted)
+    m = match[tt, kk]
+    err[tt, kk] = np.linalg.norm(pred[tt, m] - gt[tt, kk], axis=-1)
+    st[tt, kk] = states[tt, m]
+    known = np.isfinite(err)
+
+    def figures(sel) -> dict:
+        e, s_ = err[sel], st[sel]
+        ok = np.isfinite(e)
+        tracked = ok & (s_ == 2)
+        out = {"accuracy_tracked": float(np.mean(e[tracked] <= threshold_m)) if tracked.any() else float("nan")}
+        if vis is not None:
+            v = vis[sel]
+            out["accuracy_visible"] = float(np.mean(e[ok & v] <= threshold_m)) if (ok & v).any() else float("nan")
+            out["joint_state"] = state_scores(s_, v, ok)
+        return out
+
+    for k in range(p):
+        per_person[int(gt_ids[k])].update(figures((slice(None), k)))
+    return figures(known.any(axis=-1))
+
+
+def people_joint_visibility(people_joints: np.ndarray, people_mask: np.ndarray, depth_mm: np.ndarray,
+                            intrinsics) -> np.ndarray:  # fmt: skip
+    """Which joints of each person are visible: in view, and seen on the person's own pixels at
+    the joint's depth (the close-range scenes' definition,
+    :func:`rangetrack.synth.closerange.joint_visibility`, with the measured depth as the
+    surface): a joint behind someone nearer, or on a limb hidden by the body, is not.
+
+    Parameters
+    ----------
+    people_joints : ndarray (T, P, 15, 3) float, camera frame, metres (NaN: absent)
+    people_mask : ndarray (T, H, W) uint8, 0 no person, k + 1 person column k
+    depth_mm : ndarray (T, H, W) uint16
+    intrinsics : Intrinsics
+
+    Returns
+    -------
+    ndarray (T, P, 15) bool
+    """
+    from ..synth.closerange import joint_visibility  # noqa: PLC0415
+
+    pj = np.asarray(people_joints, dtype=np.float64)
+    t_count, p = pj.shape[:2]
+    out = np.zeros((t_count, p, N_JOINTS), dtype=bool)
+    for t in range(t_count):
+        d = np.asarray(depth_mm[t])
+        z = np.where(d > 0, d * 1e-3, np.inf)
+        labels = np.asarray(people_mask[t])
+        for k in range(p):
+            j = pj[t, k]
+            if not np.isfinite(j).all():
+                continue
+            out[t, k] = joint_visibility(j, labels == k + 1, z, d, intrinsics)[1]
+    return out
 
 
 def _reentries(present: np.ndarray, counted: np.ndarray, match: np.ndarray, pred_ids: np.ndarray) -> tuple[int, int]:
@@ -331,4 +415,4 @@ def ignore_hidden(visible_px: np.ndarray, unoccluded_px: np.ndarray, min_fractio
     return (u > 0) & ((v < min_fraction * u) | (v < min_px))
 
 
-__all__ = ["GATE_M", "evaluate_people", "ignore_hidden", "match_frames", "pair_distances"]
+__all__ = ["GATE_M", "evaluate_people", "ignore_hidden", "match_frames", "pair_distances", "people_joint_visibility"]

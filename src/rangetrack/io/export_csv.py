@@ -23,6 +23,7 @@ from .track import Track
 HEADER = "frame,time,joint,x,y,z\n"
 STATE_HEADER = "frame,time,joint,x,y,z,state,confidence\n"
 PEOPLE_HEADER = "frame,time,person,joint,x,y,z\n"
+PEOPLE_STATE_HEADER = "frame,time,person,joint,x,y,z,state,confidence\n"
 
 
 def frame_times(n: int, sequence=None, default_fps: float = 30.0) -> np.ndarray:
@@ -101,15 +102,21 @@ def save_track_csv(track: Track, path: str | os.PathLike, sequence=None) -> None
 def _save_people_csv(track: Track, path: str | os.PathLike, times: np.ndarray) -> None:
     """A multi-person track: the ``person`` column, rows only for the people tracked in a frame."""
     with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as fh:
-        fh.write(PEOPLE_HEADER)
+        states = track.people_joint_state is not None
+        fh.write(PEOPLE_STATE_HEADER if states else PEOPLE_HEADER)
         for t in range(len(track)):
             tt = f"{times[t]:.6f}"
             for c, pid in enumerate(track.person_ids):
                 j = track.people_joints[t, c]
                 if not np.isfinite(j).any():
                     continue
-                fh.write("".join(f"{t},{tt},{int(pid)},{name},{_num(x)},{_num(y)},{_num(z)}\n"
-                                 for name, (x, y, z) in zip(JOINT_NAMES, j)))
+                if not states:
+                    fh.write("".join(f"{t},{tt},{int(pid)},{name},{_num(x)},{_num(y)},{_num(z)}\n"
+                                     for name, (x, y, z) in zip(JOINT_NAMES, j)))
+                    continue
+                s, cf = track.people_joint_state[t, c], track.people_joint_confidence[t, c]
+                fh.write("".join(f"{t},{tt},{int(pid)},{name},{_num(x)},{_num(y)},{_num(z)},{int(si)},{_conf(ci)}\n"
+                                 for name, (x, y, z), si, ci in zip(JOINT_NAMES, j, s, cf)))
 
 
 def load_track_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,8 @@ unknown) to each frame's object.
 
 A multi-person track writes, per frame, ``{"frame": 0, "time": 0.0, "people": [{"person": 3,
 "joints": {...}, "scale": 1.0, "objective": 12.3, "lost": false}, ...]}``: one entry per person
-tracked in the frame (``lost``: hidden, the joints are the prediction).  Single-person tracks are
+tracked in the frame (``lost``: hidden, the joints are the prediction), with ``state`` and
+``confidence`` as above when the track has the people's states.  Single-person tracks are
 written as before.
 """
 
@@ -96,4 +97,9 @@ def _save_people_jsonl(track: Track, path: str | os.PathLike, times: np.ndarray)
                     "objective": _f(track.people_objective[t, c]),
                     "lost": not math.isfinite(float(track.people_objective[t, c])),
                 })
+                if track.people_joint_state is not None:
+                    people[-1]["state"] = {name: JOINT_STATE_NAMES[int(v)]
+                                           for name, v in zip(JOINT_NAMES, track.people_joint_state[t, c])}
+                    people[-1]["confidence"] = {name: _f(v) for name, v in
+                                                zip(JOINT_NAMES, track.people_joint_confidence[t, c])}
             fh.write(json.dumps({"frame": t, "time": _f(times[t]), "people": people}, allow_nan=False) + "\n")

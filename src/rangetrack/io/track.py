@@ -60,6 +60,11 @@ class Track:
         None: a track written without states (:meth:`states` gives them as all tracked).
     joint_confidence : ndarray (T, 15) float32 or None
         Each joint's confidence in 0-1 (NaN where not tracked); None with ``joint_state``.
+    people_joint_state : ndarray (T, P, 15) uint8 or None
+        A multi-person track's per-joint states of every person (as ``joint_state``; 0 where the
+        person is not tracked); None: written without them.
+    people_joint_confidence : ndarray (T, P, 15) float32 or None
+        Every person's per-joint confidence in 0-1 (NaN where not tracked); with ``people_joint_state``.
     """
 
     joints: np.ndarray
@@ -77,6 +82,8 @@ class Track:
     people_joints_raw: np.ndarray | None = None
     joint_state: np.ndarray | None = None
     joint_confidence: np.ndarray | None = None
+    people_joint_state: np.ndarray | None = None
+    people_joint_confidence: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.joints.shape[0])
@@ -149,6 +156,9 @@ def track_arrays(track: Track) -> dict[str, np.ndarray]:
         arrays["people_joints"] = np.asarray(track.people_joints, dtype=np.float64)
         arrays["people_scale"] = np.asarray(track.people_scale, dtype=np.float64)
         arrays["people_objective"] = np.asarray(track.people_objective, dtype=np.float64)
+        if track.people_joint_state is not None:
+            arrays["people_joint_state"] = np.asarray(track.people_joint_state, dtype=np.uint8)
+            arrays["people_joint_confidence"] = np.asarray(track.people_joint_confidence, dtype=np.float32)
     if track.smoothing is not None:
         arrays["smoothing"] = np.array(json.dumps(track.smoothing, sort_keys=True))
         if track.joints_raw is not None:
@@ -160,29 +170,44 @@ def track_arrays(track: Track) -> dict[str, np.ndarray]:
 
 PEOPLE_KEYS = ("person_ids", "people_joints", "people_scale", "people_objective")
 STATE_KEYS = ("joint_state", "joint_confidence")
+PEOPLE_STATE_KEYS = ("people_joint_state", "people_joint_confidence")
 
 
-def _check_states(path: str, data: dict, t: int) -> dict:
-    """The per-joint states of a track file, validated (empty: a file written without them)."""
-    present = [k for k in STATE_KEYS if k in data]
+def _check_states(path: str, data: dict, t: int, keys: tuple[str, str] = STATE_KEYS,
+                  shape: tuple | None = None) -> dict:  # fmt: skip
+    """The per-joint states of a track file, validated (empty: a file written without them);
+    ``keys`` (the state's, the confidence's) of ``shape`` (default (T, 15))."""
+    present = [k for k in keys if k in data]
     if not present:
         return {}
-    for key in STATE_KEYS:
+    for key in keys:
         if key not in data:
-            raise InputError(path, f"has {present[0]} but no '{key}', expected both of {', '.join(STATE_KEYS)}")
-    state, conf = data["joint_state"], data["joint_confidence"]
-    for key, a in (("joint_state", state), ("joint_confidence", conf)):
-        if a.shape != (t, N_JOINTS):
-            raise InputError(path, f"{key} has {describe(a)}, expected ({t}, {N_JOINTS})")
-    require_dtype(path, "joint_state", state, "iu", "uint8")
+            raise InputError(path, f"has {present[0]} but no '{key}', expected both of {', '.join(keys)}")
+    shape = (t, N_JOINTS) if shape is None else shape
+    skey, ckey = keys
+    state, conf = data[skey], data[ckey]
+    for key, a in ((skey, state), (ckey, conf)):
+        if a.shape != shape:
+            raise InputError(path, f"{key} has {describe(a)}, expected {shape}")
+    require_dtype(path, skey, state, "iu", "uint8")
     bad = state[(state < JOINT_NOT_TRACKED) | (state > JOINT_TRACKED)]
     if bad.size:
-        raise InputError(path, f"joint_state holds {int(bad[0])}, expected 0 (not tracked), 1 (inferred) or 2 (tracked)")
-    require_dtype(path, "joint_confidence", conf, "f", "float32")
+        raise InputError(path, f"{skey} holds {int(bad[0])}, expected 0 (not tracked), 1 (inferred) or 2 (tracked)")
+    require_dtype(path, ckey, conf, "f", "float32")
     known = conf[np.isfinite(conf)]
     if np.isinf(conf).any() or (known.size and (known.min() < 0.0 or known.max() > 1.0)):
-        raise InputError(path, "joint_confidence holds values outside 0-1, expected a confidence in 0-1 (NaN: none)")
-    return {"joint_state": state.astype(np.uint8), "joint_confidence": conf.astype(np.float32)}
+        raise InputError(path, f"{ckey} holds values outside 0-1, expected a confidence in 0-1 (NaN: none)")
+    return {skey: state.astype(np.uint8), ckey: conf.astype(np.float32)}
+
+
+def _check_people_states(path: str, data: dict, t: int, people: dict) -> dict:
+    """A multi-person track's ``people_joint_state`` and ``people_joint_confidence``, validated."""
+    present = [k for k in PEOPLE_STATE_KEYS if k in data]
+    if present and not people:
+        raise InputError(path, f"has {present[0]} but no people_joints, expected it only in a multi-person track")
+    if not present:
+        return {}
+    return _check_states(path, data, t, PEOPLE_STATE_KEYS, (t, len(people["person_ids"]), N_JOINTS))
 
 
 def _check_people(path: str, data: dict, t: int) -> dict:
@@ -259,6 +284,7 @@ def load_track_npz(path: str | os.PathLike) -> Track:
     people = _check_people(path, data, t)
     smoothing = _check_smoothing(path, data, t, people)
     states = _check_states(path, data, t)
+    states.update(_check_people_states(path, data, t, people))
     return Track(
         joints=joints.astype(np.float64),
         scale=data["scale"].astype(np.float64),

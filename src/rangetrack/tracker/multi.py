@@ -12,7 +12,7 @@ import numpy as np
 from ..camera import Intrinsics
 from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
-from ..joints import N_JOINTS
+from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
 from ..segmentation.people import PeopleSegmenter
 from .config import TrackerConfig
 from .identity import BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m
@@ -39,6 +39,10 @@ class PersonPose:
         when the predicted hips are out of the view)
     proposal : int, the winning proposal (:class:`.tracker.Pose`); 0 when lost
     objective : float, G of the winning proposal; NaN when lost
+    joint_state : ndarray (15,) uint8 or None, each joint's state (2 tracked, 1 inferred, 0 not
+        tracked; :mod:`.joint_state`): a joint behind someone nearer has no support and is
+        inferred; every joint of a hidden person's prediction is inferred (not tracked where NaN)
+    joint_confidence : ndarray (15,) float32 or None, each joint's confidence in 0-1 (0 when hidden)
     """
 
     id: int
@@ -47,6 +51,8 @@ class PersonPose:
     lost: bool
     proposal: int = 0
     objective: float = float("nan")
+    joint_state: np.ndarray | None = None
+    joint_confidence: np.ndarray | None = None
 
 
 class _Person:
@@ -104,7 +110,7 @@ class MultiTracker:
         self._given: dict[int, _Person] = {}  # the people of given per-person masks, by id
         self._single_segmenter = None  # (max_people 1 without a mask: the single-person segmenter)
         self._single_last: np.ndarray | None = None
-        # per frame: (person, joints, scale, proposal, objective, lost, model joints)
+        # per frame: (person, joints, scale, proposal, objective, lost, model joints, joint state, confidence)
         self.records: list[list[tuple]] = []
 
     # ------------------------------------------------------------------ the frame
@@ -227,13 +233,15 @@ class MultiTracker:
                     p.motion.add(pose.joints)
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
-                    records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints))
+                    records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints,
+                                    pose.joint_state, pose.joint_confidence))
                     continue
             self._hide(p, records)
         self._confirm()
         self.records.append(records)
         self._frame += 1
-        return [PersonPose(p.id, j, s, lost, m, g) for p, j, s, m, g, lost, _ in sorted(records, key=lambda r: r[0].id)]
+        return [PersonPose(p.id, j, s, lost, m, g, st, cf)
+                for p, j, s, m, g, lost, _, st, cf in sorted(records, key=lambda r: r[0].id)]
 
     def _step_one(self, depth_mm: np.ndarray, mask: np.ndarray | None) -> list[PersonPose]:
         """One person at most (``max_people`` 1): its one person (id 0) is the single-person
@@ -258,9 +266,11 @@ class MultiTracker:
             p.status, p.hidden, p.last_seen = "active", 0, self._frame
             p.seen += 1
             p.motion.add(pose.joints)
-        self.records.append([(p, pose.joints, pose.scale, pose.proposal, pose.objective, pose.lost, pose.model_joints)])
+        self.records.append([(p, pose.joints, pose.scale, pose.proposal, pose.objective, pose.lost, pose.model_joints,
+                              pose.joint_state, pose.joint_confidence)])
         self._frame += 1
-        return [PersonPose(0, pose.joints, pose.scale, pose.lost, pose.proposal, pose.objective)]
+        return [PersonPose(0, pose.joints, pose.scale, pose.lost, pose.proposal, pose.objective, pose.joint_state,
+                           pose.joint_confidence)]
 
     def _measure(self, p: _Person, mask: np.ndarray, depth_mm: np.ndarray, acquired: bool,
                  occluder: np.ndarray | None) -> None:
@@ -303,7 +313,11 @@ class MultiTracker:
         model = p.last_model + (joints[0] - p.motion.last_joints[0])  # (the prediction is a shift)
         if not self._in_view(joints):
             joints, model = np.full_like(joints, np.nan), np.full_like(model, np.nan)  # out of the view: no pose
-        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model))
+        # the prediction is inferred throughout (not tracked where there is none), confidence 0
+        known = np.isfinite(joints).all(axis=1)
+        state = np.where(known, JOINT_INFERRED, JOINT_NOT_TRACKED).astype(np.uint8)
+        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model, state,
+                        np.zeros(N_JOINTS, np.float32)))
 
     def _in_view(self, joints: np.ndarray) -> bool:
         """Whether the hips' centre of ``joints`` (15, 3) projects into the image."""
@@ -410,10 +424,11 @@ def people_track(records: list[list[tuple]]) -> Track:
     """Stack the per-frame records of :class:`MultiTracker` into a track.
 
     Columns are the final ids in order of first appearance; the first person's also fill the
-    single-person arrays (``model_joints`` too).  A person's joints are NaN where it is not tracked (before it is
-    seen, once gone, while its prediction is out of the view) and its objective NaN where it is
-    lost (hidden: the joints are the prediction).  With one person only, the single-person
-    track (no per-person arrays).
+    single-person arrays (``model_joints``, ``joint_state`` and ``joint_confidence`` too).  A
+    person's joints are NaN where it is not tracked (before it is seen, once gone, while its
+    prediction is out of the view) and its objective NaN where it is lost (hidden: the joints
+    are the prediction, every joint inferred).  With one person only, the single-person track
+    (no per-person arrays).
     """
     ids: list[int] = []
     for frame in records:
@@ -426,20 +441,32 @@ def people_track(records: list[list[tuple]]) -> Track:
     scale = np.full((t, n), np.nan)
     proposal = np.zeros((t, n), np.int16)
     objective = np.full((t, n), np.nan)
+    state = np.full((t, n, N_JOINTS), JOINT_NOT_TRACKED, np.uint8)
+    confidence = np.full((t, n, N_JOINTS), np.nan, np.float32)
+    states = all(r[7] is not None for frame in records for r in frame)
     n_model = next((len(r[6]) for frame in records for r in frame if r[6] is not None), N_JOINTS)
     model0 = np.full((t, n_model, 3), np.nan)  # the first person's, for the single-person keys
     for f, frame in enumerate(records):
-        for p, j, s, m, g, lost, mj in frame:
+        for p, j, s, m, g, lost, mj, st, cf in frame:
             c = col[p.id]
             joints[f, c], scale[f, c], proposal[f, c], objective[f, c] = j, s, m, g
+            if states:
+                state[f, c], confidence[f, c] = st, cf
             if c == 0 and mj is not None:
                 model0[f] = mj
-    track = Track.from_frames(joints[:, 0], scale[:, 0], proposal[:, 0], objective[:, 0], model_joints=model0)
+    if not states:
+        state = confidence = None
+    track = Track.from_frames(joints[:, 0], scale[:, 0], proposal[:, 0], objective[:, 0], model_joints=model0,
+                              joint_state=None if state is None else state[:, 0],
+                              joint_confidence=None if state is None else confidence[:, 0])
     if len(ids) > 1:
         track.person_ids = np.asarray(ids, np.int32)
         track.people_joints = joints
         track.people_scale = scale
         track.people_objective = objective
+        if state is not None:
+            track.people_joint_state = state
+            track.people_joint_confidence = confidence
     return track
 
 
