@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import cv2
 import numpy as np
 
 from . import _kernels
@@ -167,6 +168,41 @@ def has_head(comps: Components, which: np.ndarray, fx: float, shape: "PersonShap
             continue
         head, below = widths[:band], widths[band:]
         out[c] = head.max() <= shape.head_max_width_m and head.max() <= shape.head_max_ratio * below.max()
+    return out
+
+
+def behind_person(comps: Components, which: np.ndarray, front: np.ndarray, fx: float, shape: "PersonShape",
+                  floor_known: bool, min_gap_m: float = 0.3, reach_px: int = 2) -> np.ndarray:  # fmt: skip
+    """Components of ``which`` that look like a person standing partly hidden behind one of
+    ``front``: at least ``shape.still_min_height_m`` tall, a top no wider than a head
+    (``shape.head_max_width_m``), and an outline that touches (within ``reach_px``) a component of
+    ``front`` at least ``min_gap_m`` nearer.  The head test's ratio to the widest row below
+    (:func:`has_head`) is left out: the body below is partly hidden by the one in front, its
+    widest row is not the shoulders'.  (n + 1,) bool.
+    """
+    st = comps.stats
+    out = np.zeros(comps.n + 1, bool)
+    tall = which & (_heights(st, floor_known) >= shape.still_min_height_m)
+    tall[0] = False
+    if not tall.any() or not front[1:].any():
+        return out
+    labels = comps.labels
+    k = np.ones((2 * reach_px + 1, 2 * reach_px + 1), np.uint8)
+    for f in np.flatnonzero(front):
+        if f == 0:
+            continue
+        near = cv2.dilate((labels == f).view(np.uint8), k)
+        for c in np.flatnonzero(tall & ~out):
+            if st[c, CZ] - st[f, CZ] < min_gap_m:
+                continue
+            r0, r1, c0, c1 = int(st[c, RMIN]), int(st[c, RMAX]) + 1, int(st[c, CMIN]), int(st[c, CMAX]) + 1
+            mine = labels[r0:r1, c0:c1] == c
+            if not (near[r0:r1, c0:c1].view(bool) & mine).any():
+                continue
+            z = max(float(st[c, CZ]), 0.3)
+            band = max(int(round(shape.head_band_m * fx / z)), 1)
+            widths = mine.sum(axis=1) * (z / fx)
+            out[c] = len(widths) >= 3 * band and widths[:band].max() <= shape.head_max_width_m
     return out
 
 

@@ -39,8 +39,8 @@ import numpy as np
 from ..camera import Intrinsics, project
 from ..joints import JOINT_INDEX as JI
 from . import _kernels
-from .components import (AREA, CMAX, CMIN, CX, CY, CZ, RMAX, RMIN, label_components, oversized, plausible,
-                         standing_person)
+from .components import (AREA, CMAX, CMIN, CX, CY, CZ, RMAX, RMIN, behind_person, label_components, oversized,
+                         plausible, standing_person)
 from .segmenter import Segmenter, SegmenterConfig
 
 #: Bones of the 15 canonical joints (joint index pairs) and their radii (metres) for the
@@ -158,7 +158,12 @@ class PeopleSegmenter:
         # learning look so: 1-2 false people a sequence on the people split when allowed for 30 frames)
         person_like = movers.copy()
         if seg.frames_seen <= 1:
-            person_like |= standing_person(scene.comps, whole & ~movers, self.intrinsics.fx, cfg.shape, floor_known)
+            standing = standing_person(scene.comps, whole & ~movers, self.intrinsics.fx, cfg.shape, floor_known)
+            # and those standing partly hidden behind one of them (their head test's ratio is
+            # left out: the body below is cut by the one in front)
+            standing |= behind_person(scene.comps, whole & ~movers & ~standing, standing, self.intrinsics.fx,
+                                      cfg.shape, floor_known)
+            person_like |= standing
         if any(j is not None for j in predicted) or (whole & person_like).any():
             whole = whole & person_like
         else:

@@ -143,11 +143,16 @@ class MotionModel:
             v *= self.config.max_speed_m_s / speed
         return v
 
-    def predict(self, frames_hidden: int) -> np.ndarray | None:
-        """The joints (15, 3) ``frames_hidden`` frames after the last visible one (None before any)."""
+    def predict(self, frames_hidden: int, up: np.ndarray | None = None) -> np.ndarray | None:
+        """The joints (15, 3) ``frames_hidden`` frames after the last visible one (None before
+        any); ``up`` (3,) unit, the world's up in the camera frame: the motion along it is left
+        out (people walk on the floor; the hips' height in a poor fit is noise)."""
         if self.last_joints is None:
             return None
-        return self.last_joints + self.velocity_m_s() * (frames_hidden / self.fps)
+        v = self.velocity_m_s()
+        if up is not None:
+            v = v - float(v @ up) * up
+        return self.last_joints + v * (frames_hidden / self.fps)
 
     def hips(self) -> np.ndarray | None:
         """(3,) the last visible hips centre."""

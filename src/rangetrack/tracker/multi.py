@@ -23,6 +23,18 @@ OCCLUDER_MARGIN_M = 0.2
 #: Once a person's id is decided, its body signature is measured every this many frames (a
 #: median over hundreds of frames needs no more, and each costs a median of the pixels' depths).
 SIGNATURE_EVERY = 5
+#: A fit whose head is this far (metres) below both feet is refused (:meth:`MultiTracker._inverted`) ...
+INVERTED_M = 0.3
+#: ... and after this many such frames in a row the person is acquired afresh.
+INVERTED_FRAMES = 10
+#: A person with fewer pixels than this fraction of the most it showed lately, and someone
+#: nearer, is carried by its motion rather than fitted to the few in sight ...
+HIDDEN_FRACTION = 0.3
+#: ... that most fading by this factor a frame (to half in about 4.6 s at 30 fps: a person
+#: walking away shows fewer pixels).
+FULL_PX_DECAY = 0.995
+#: The predicted joints' box, grown by this (metres), where the one in front must cover them.
+BOX_MARGIN_M = 0.25
 
 
 @dataclass(frozen=True)
@@ -71,6 +83,8 @@ class _Person:
         self.acquired_height = float("nan")  # silhouette height (metres) when the tracker acquired it
         self.last_seen = frame  # the last frame with pixels of the person
         self.last_model: np.ndarray | None = None  # the last visible frame's model joints (J, 3)
+        self.inverted = 0  # frames in a row whose fit was refused as upside down
+        self.full_px = 0.0  # the most pixels in sight lately (FULL_PX_DECAY)
 
 
 class MultiTracker:
@@ -118,7 +132,7 @@ class MultiTracker:
         return [p for p in self.people if p.status in ("active", "hidden")]
 
     def _predicted(self, p: _Person) -> np.ndarray | None:
-        return p.motion.predict(p.hidden + 1)
+        return p.motion.predict(self._frame - p.last_seen, self._up())
 
     def step(self, depth_mm: np.ndarray, foreground: np.ndarray | None = None, one_person: bool = False,
              people_mask: np.ndarray | None = None, person_ids=None) -> list[PersonPose]:
@@ -166,7 +180,8 @@ class MultiTracker:
         n_labels = int(labels.max())
         counts = np.bincount(labels.ravel(), minlength=max(n_labels, len(live)) + 1)
         slots: list[_Person | None] = list(live) + [None] * max(0, n_labels - len(live))
-        unseen = [p for k, p in enumerate(live) if p.status == "hidden" and counts[k + 1] == 0]
+        # the people without pixels this frame (hidden, or lost by the segmentation just now)
+        unseen = [p for k, p in enumerate(live) if counts[k + 1] == 0 and p.motion.last_joints is not None]
         for k in range(len(live), n_labels):
             p = self._new_person(labels == k + 1, depth_mm, unseen)
             if p in unseen:
@@ -221,13 +236,29 @@ class MultiTracker:
             if p is None or p.status not in ("active", "hidden"):
                 continue
             if k in present:
-                mask = labels == k + 1
                 # only someone nearer can hide part of this person (None: exactly no occluder)
                 nearer = any(z_mm[j] < z_mm[k] for j in present if j != k)
                 occluder = self._occluder(labels, k, depth_mm, z_mm[k]) if nearer else None
+                if occluder is not None and self._behind(p, counts[k + 1], occluder):
+                    # mostly hidden behind someone nearer: the few pixels in sight would drag
+                    # the whole body into them; carried by its own motion until it comes out
+                    self._carry(p, records, refit=False)
+                    continue
+                mask = labels == k + 1
                 acquiring = p.tracker._lost
                 pose = p.tracker.step(depth_mm, mask, occluder=occluder)
+                if not pose.lost and not acquiring and self._inverted(pose.joints) and p.last_model is not None:
+                    # turned upside down (the head below the feet): a partly hidden person's fit
+                    # gone wrong, the part in sight fitted by the body the other way up; the
+                    # person is carried by their own motion instead, and acquired afresh if it
+                    # lasts (no one stands on their head)
+                    p.inverted += 1
+                    self._carry(p, records)
+                    continue
+                p.inverted = 0
                 if not pose.lost:
+                    # the most pixels the person showed lately (a slowly fading maximum)
+                    p.full_px = max(p.full_px * FULL_PX_DECAY, float(counts[k + 1]))
                     p.status, p.hidden, p.last_seen = "active", 0, self._frame
                     p.seen += 1
                     p.motion.add(pose.joints)
@@ -300,6 +331,58 @@ class MultiTracker:
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
 
+    def _up(self) -> np.ndarray:
+        """(3,) the world's up in the camera frame: the floor's normal when the segmentation knows
+        the floor, else the camera's -y (a level camera)."""
+        floor = self.segmenter.single.floor
+        return np.asarray(floor.normal, np.float64) if floor is not None else np.array([0.0, -1.0, 0.0])
+
+    def _inverted(self, joints: np.ndarray) -> bool:
+        """Whether ``joints`` (15, 3) stand on their head: the head lower than both feet by
+        ``INVERTED_M``."""
+        h = joints @ self._up()
+        feet = min(h[JI["left_foot"]], h[JI["right_foot"]])
+        return bool(h[JI["head"]] < feet - INVERTED_M)
+
+    def _behind(self, p: _Person, n_px: int, occluder: np.ndarray) -> bool:
+        """Whether a tracked person shows under ``HIDDEN_FRACTION`` of the most pixels it showed
+        lately because someone nearer hides the rest: the occluder covers at least half the
+        missing pixels within the box of its predicted joints (grown by ``BOX_MARGIN_M``).  A
+        person leaving the image at its edge, or turning side-on, has no such cover."""
+        if p.tracker._lost or p.last_model is None or p.full_px <= 0 or n_px >= HIDDEN_FRACTION * p.full_px:
+            return False
+        joints = p.motion.predict(self._frame - p.last_seen, self._up())
+        z = joints[:, 2]
+        if not (np.isfinite(joints).all() and (z > 0.1).all()):
+            return False
+        k = self.intrinsics
+        u, v = k.fx * joints[:, 0] / z + k.cx, k.fy * joints[:, 1] / z + k.cy
+        m = BOX_MARGIN_M * k.fx / float(z.mean())
+        h, w = self.shape
+        r0, r1 = int(max(v.min() - m, 0)), int(min(v.max() + m + 1, h))
+        c0, c1 = int(max(u.min() - m, 0)), int(min(u.max() + m + 1, w))
+        if r0 >= r1 or c0 >= c1:
+            return False
+        cover = int(np.count_nonzero(occluder[r0:r1, c0:c1]))
+        return cover >= 0.5 * (p.full_px - n_px)
+
+    def _carry(self, p: _Person, records: list, refit: bool = True) -> None:
+        """A person in sight but not fitted (upside down, :meth:`_inverted`, or mostly hidden
+        behind someone nearer): the pose of its last good frame moved by its motion, every
+        joint inferred; the tracker goes on from it, or (``refit``, upside down) is acquired
+        afresh after ``INVERTED_FRAMES`` such frames."""
+        frames = self._frame - p.last_seen
+        joints = p.motion.predict(frames, self._up())
+        model = p.last_model + (joints[0] - p.motion.last_joints[0])
+        if refit and p.inverted >= INVERTED_FRAMES:
+            p.tracker = Tracker(self.config, self.intrinsics)
+            p.inverted = 0
+        else:
+            p.tracker._x = model.copy()
+        state = np.full(N_JOINTS, JOINT_INFERRED, np.uint8)
+        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model, state,
+                        np.zeros(N_JOINTS, np.float32)))
+
     def _hide(self, p: _Person, records: list) -> None:
         """A person without pixels this frame: hidden (predicted), or gone after ``hidden_max_s``."""
         if p.status == "active":
@@ -309,7 +392,7 @@ class MultiTracker:
         if p.hidden > self.identity.hidden_max_s * self.fps or p.motion.last_joints is None:
             p.status = "gone"
             return
-        joints = p.motion.predict(p.hidden)
+        joints = p.motion.predict(self._frame - p.last_seen, self._up())
         model = p.last_model + (joints[0] - p.motion.last_joints[0])  # (the prediction is a shift)
         if not self._in_view(joints):
             joints, model = np.full_like(joints, np.nan), np.full_like(model, np.nan)  # out of the view: no pose
@@ -355,7 +438,7 @@ class MultiTracker:
             z = depth_mm[rows, cols].astype(np.float64) * 1e-3
             k = self.intrinsics
             centre = np.median(np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1), axis=0)
-            dist = [np.linalg.norm(p.motion.predict(p.hidden + 1).mean(axis=0) - centre) for p in hidden]
+            dist = [np.linalg.norm(self._predicted(p).mean(axis=0) - centre) for p in hidden]
             i = int(np.argmin(dist))
             at_limit = self.max_people is not None and len(self._live()) >= self.max_people
             if dist[i] < self.identity.reappear_m or at_limit:

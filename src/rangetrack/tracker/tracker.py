@@ -31,7 +31,7 @@ from .describe import describe_pose, describe_tracker
 from .inputs import checked_frame, frame_inputs
 from .optimiser import FrameFit, Optimiser
 from .joint_state import JointStates
-from .occlusion import FrontOcclusion
+from .occlusion import FrontOcclusion, front_occluder
 from .placement import Placer
 from .preprocess import FrameData, preprocess
 from .proposals import N_PROPOSALS, Limbs, ProposalContext, ProposalState
@@ -195,6 +195,9 @@ class Tracker:
         if occluder is None and c.front_occlusion:
             occluder = self._front(depth_mm, mask, self.intrinsics.fx, now=self._x is None or self._lost)
             self._cut_in_front = occluder is not None
+        elif occluder is not None and c.front_occlusion and (self._x is None or self._lost):
+            # someone nearer (several people): acquired as cut off when the outline ends on them
+            self._cut_in_front = front_occluder(depth_mm, mask, self.intrinsics.fx, self._front.settings) is not None
         p = c.preprocess
         fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, p.silhouette_max_width, c.silhouette,
                         p.dt_factor, p.dt_margin, occluder)
