@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rangetrack.tracker.identity import BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m
+from rangetrack.tracker.identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
+                                        silhouette_width_m)
 
 
 class _Absent:
@@ -17,12 +18,40 @@ class _Absent:
 
 def test_signature_is_the_median_height_and_matches_within_tolerance():
     a = _Absent([1.70, 1.72, 1.71, 2.5])
-    assert a.signature.vector() == pytest.approx([1.715])
+    assert a.signature.vector()[0] == pytest.approx(1.715) and np.isnan(a.signature.vector()[1])
     me = _Absent([1.73, 1.74]).signature
     tall, same = _Absent([1.90]), _Absent([1.70])
-    assert best_match(me, [tall, same], 0.04) is same
-    assert best_match(me, [tall], 0.04) is None
-    assert best_match(BodySignature(), [same], 0.04) is None
+    assert best_match(me, [tall, same], (0.04, 0.2)) is same
+    assert best_match(me, [tall], (0.04, 0.2)) is None
+    assert best_match(BodySignature(), [same], (0.04, 0.2)) is None
+
+
+def test_the_chest_width_tells_apart_two_people_of_one_height():
+    broad, slim, me = BodySignature(), BodySignature(), BodySignature()
+    for k in range(5):
+        broad.add(1.80 + 0.01 * k, 0.22)
+        slim.add(1.81 + 0.01 * k, 0.14)
+        me.add(1.82, 0.15 + 0.005 * k)
+    assert me.distance(slim) <= 1.0 < me.distance(broad)
+    assert best_match(me, [_Holder(broad), _Holder(slim)]) .signature is slim
+    # a width known in one of the two only: the height decides
+    tall_only = BodySignature()
+    tall_only.add(1.82)
+    assert me.distance(tall_only) == pytest.approx(0.0)
+
+
+class _Holder:
+    def __init__(self, signature):
+        self.signature = signature
+
+
+def test_chest_width_is_the_middle_run_at_the_chest():
+    mask = np.zeros((120, 80), bool)
+    mask[10:110, 30:50] = True  # a 20-pixel-wide body
+    mask[30:50, 20:27] = True  # an arm held apart, left out
+    depth = np.full(mask.shape, 3000, np.uint16)
+    assert silhouette_width_m(mask, depth, 150.0) == pytest.approx(20 * 3.0 / 150.0 / 2)
+    assert np.isnan(silhouette_width_m(np.zeros_like(mask), depth, 150.0))
 
 
 def test_silhouette_height_refuses_a_cut_off_silhouette():

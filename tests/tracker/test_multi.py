@@ -5,12 +5,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from rangetrack.synth import make_sequence
 from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
 from rangetrack.tracker.multi import MultiTracker, track_people
 from rangetrack.tracker.preprocess import occluder_lowres, preprocess
-from tests.people_scenes import ids_per_person, people_scene
+from tests.people_scenes import ids_per_person, people_scene, swap_scene
 
 CFG = TrackerConfig.preset("full").with_(detections=False)
 
@@ -49,6 +50,39 @@ def test_a_person_leaving_and_coming_back_gets_the_same_id():
     c = list(track.person_ids).index(next(iter(ids[1])))
     assert np.isfinite(track.people_objective[gone[-1] + 1:, c]).sum() > 10
     assert set(track.person_ids) == ids[0] | ids[1]
+
+
+@pytest.mark.parametrize("gap", [40, 75])
+@pytest.mark.parametrize("max_people", [2, None])
+def test_people_of_one_height_who_come_back_swapped_keep_their_ids(gap, max_people):
+    # out of view 40 frames (hidden, claimed back by their predictions in each other's places)
+    # or 75 (gone, new people matched by signature): the chest's width tells them apart
+    seq = swap_scene(gap)
+    h = seq.people_joints[0, :, 0, 1] - seq.people_joints[0, :, -1, 1]
+    assert abs(h[0] - h[1]) < 0.03 * abs(h[1])  # one height
+    track, _ = _track(seq, max_people)
+    ids = ids_per_person(seq, track)
+    assert all(len(s) == 1 for s in ids) and ids[0] != ids[1], ids
+    back = seq.extras["people_visible_px"][45 + gap:]
+    assert (back > 150).all()  # both seen again, in each other's places
+
+
+def test_a_person_mostly_hidden_behind_another_is_carried_and_marked_inferred():
+    seq = people_scene("passing_behind", 2)
+    track, _ = _track(seq)
+    ids = ids_per_person(seq, track)
+    assert all(len(s) == 1 for s in ids) and ids[0] != ids[1], ids
+    c = list(track.person_ids).index(next(iter(ids[1])))
+    vis, full = seq.extras["people_visible_px"][:, 1], seq.extras["people_unoccluded_px"][:, 1]
+    hidden = (full > 0) & (vis < 0.2 * full)
+    assert hidden.sum() > 5
+    state = track.people_joint_state[:, c]
+    tracked = np.isfinite(track.people_joints[:, c]).all(axis=(1, 2))
+    # behind the one in front most joints are inferred; in sight most are tracked
+    assert (state[hidden & tracked] == 1).mean() > 0.8
+    seen = (vis > 0.8 * full) & tracked
+    assert (state[seen] == 2).mean() > 0.5
+    assert track.people_joint_confidence.shape == track.people_joint_state.shape
 
 
 def _same_track(a, b):

@@ -1,7 +1,8 @@
 """Who is who: people's ids kept through occlusions, crossings and leaving the view.
 
 Each tracked person carries a motion model (the velocity of the hips, for predicting where a
-hidden person is) and a body signature (its height, for recognising a person who comes back).  The rules (:class:`IdentityConfig`):
+hidden person is) and a body signature (its height and chest width, for recognising a person
+who comes back).  The rules (:class:`IdentityConfig`):
 
 - a person whose pixels vanish (passing behind another, leaving the view) stays *hidden* up to
   ``hidden_max_s``: its pose is predicted by its velocity, and the segmentation looks for it
@@ -13,7 +14,11 @@ hidden person is) and a body signature (its height, for recognising a person who
   (``min_signature_frames`` of them whole, within the image), its signature is compared with
   those of the people not in view (hidden or gone), each frame for ``decide_frames`` more while
   it matches none; the closest within ``shape_tolerance`` gives it their id (retroactively: the
-  track file shows one id), else the provisional id stays.
+  track file shows one id), else the provisional id stays;
+- a hidden person found again by position after ``verify_hidden_frames`` out of sight is
+  checked the same way: when its signature since then matches another absent person's (or
+  another person found again so) and not its own from before, the ids follow the signatures
+  (for the frames since it was found again).
 """
 
 from __future__ import annotations
@@ -43,7 +48,14 @@ class IdentityConfig:
     """... and compared again each frame for this many more while it matches nobody (its
     signature firms up); then its id is its own."""
     shape_tolerance: float = 0.07
-    """Largest relative difference of the body signatures (:class:`BodySignature`) of one person."""
+    """Largest relative difference of the heights of two signatures (:class:`BodySignature`) of one person."""
+    width_tolerance: float = 0.18
+    """Largest relative difference of the chest widths of two signatures of one person."""
+    verify_hidden_frames: int = 15
+    """A person found again by position (near its prediction, or the absent one when
+    ``max_people`` are known) after being out of sight this many frames or more is checked by
+    its body signature once it has one: people who came back in each other's places (two
+    standing people who swapped while out of view) are given each other's ids."""
     reacquire_growth: float = 1.15
     """A person whose whole silhouette is this much taller than the one it was acquired from
     (walking in at the image's edge) is acquired afresh."""
@@ -56,45 +68,97 @@ class IdentityConfig:
 
 
 class BodySignature:
-    """A person's standing height as the depth camera sees it: the median metric height of the
-    silhouette over the frames where it does not touch the image's top or bottom.
+    """A person's body as the depth camera sees it: the standing height and the chest's width,
+    the medians over the frames of a whole silhouette (not touching the image's top or bottom).
 
     The tracker's scale h is fixed when the person is acquired (``scale_rate`` 0), and a person
     walking in at the image's edge is acquired from part of the body: h and the bone lengths
-    (h times the reference's) then tell nothing of the body.  The whole silhouette's height
-    does (1.5-1.95 m for the synthetic subjects), from the measured depth of the silhouette's
-    pixels (a poor fit must not change it).  Its median over a person's frames varies by up to
-    5 % between two appearances of the same walker at 160x120 (gait, a pixel is 1.7 % of the
-    height): hence ``IdentityConfig.shape_tolerance`` 0.07.
+    (h times the reference's) then tell nothing of the body.  The whole silhouette does, from the
+    measured depth of its pixels (a poor fit must not change it):
+
+    - its metric height (1.5-1.95 m for the synthetic subjects), whose median over a person's
+      frames varies by up to 5 % between two appearances of the same walker at 160x120 (gait, a
+      pixel is 1.7 % of the height): ``IdentityConfig.shape_tolerance`` 0.07;
+    - the half-width of its chest (:func:`silhouette_width_m`: the body's girth and shoulders,
+      and how it faces the camera), which tells apart two people of one height and different
+      build; its median varies by up to 15 % between the two halves of a walker's frames on the
+      people split (standing people 1-5 %), between people 0.10-0.22 m:
+      ``IdentityConfig.width_tolerance`` 0.18.
     """
 
     def __init__(self):
         self._heights: list[float] = []
+        self._widths: list[float] = []
 
-    def add(self, height_m: float) -> None:
-        """One frame's silhouette height (metres) of a silhouette within the image."""
+    def add(self, height_m: float, width_m: float = float("nan")) -> None:
+        """One frame's silhouette height and chest half-width (metres; NaN: not measured) of a
+        silhouette within the image."""
         if np.isfinite(height_m) and height_m > 0:
             self._heights.append(float(height_m))
+            if np.isfinite(width_m) and width_m > 0:
+                self._widths.append(float(width_m))
 
     def __len__(self) -> int:
         return len(self._heights)
 
     def vector(self) -> np.ndarray | None:
-        """(height in metres,), the median over the frames seen; None before any."""
+        """(height, chest half-width) in metres, the medians over the frames seen (the width NaN
+        before any); None before any height."""
         if not self._heights:
             return None
-        return np.array([np.median(self._heights)])
+        return np.array([np.median(self._heights), np.median(self._widths) if self._widths else np.nan])
 
-    def distance(self, other: "BodySignature") -> float:
-        """Largest relative difference of the two signatures' components (inf if one is empty)."""
+    def distance(self, other: "BodySignature", tolerances: tuple[float, float] = (0.07, 0.18)) -> float:
+        """The largest relative difference of the two signatures' components, each divided by its
+        tolerance (``tolerances``: height's, width's): at most 1 for one person (inf if one is
+        empty; a width not known in both is left out)."""
         a, b = self.vector(), other.vector()
         if a is None or b is None:
             return float("inf")
-        return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-9)))
+        rel = np.abs(a - b) / np.maximum(np.abs(b), 1e-9) / np.asarray(tolerances, np.float64)
+        return float(np.nanmax(rel))
 
     def merge(self, other: "BodySignature") -> None:
         """Take in the frames of ``other`` (the same person seen again)."""
         self._heights += other._heights
+        self._widths += other._widths
+
+
+def silhouette_width_m(mask: np.ndarray, depth_mm: np.ndarray, fx: float, band: tuple[float, float] = (0.18, 0.32),
+                       box: tuple[int, int, int, int] | None = None) -> float:  # fmt: skip
+    """The half-width of a silhouette's chest: over the rows of ``band`` (fractions of its height
+    from the top: below the head and the neck, above the elbows of hanging arms), the median of
+    each row's run of pixels holding the row's middle pixel (an arm held apart is left out), in
+    metres at the run's median measured depth.  NaN when no row has such a run.
+
+    Parameters
+    ----------
+    mask : ndarray (H, W) bool, the person's pixels (a whole silhouette)
+    depth_mm : ndarray (H, W) uint16
+    fx : float, focal length in pixels
+    band : (top, bottom) fractions of the silhouette's rows
+    box : (x, y, w, h) the mask's bounding box, if known
+    """
+    x, y, w, h = cv2.boundingRect(np.ascontiguousarray(mask, dtype=np.uint8)) if box is None else box
+    if w == 0 or h < 10:
+        return float("nan")
+    out = []
+    for r in range(y + int(band[0] * h), min(y + int(np.ceil(band[1] * h)) + 1, y + h)):
+        cols = np.flatnonzero(mask[r, x:x + w])
+        if len(cols) < 3:
+            continue
+        brk = np.flatnonzero(np.diff(cols) > 1)
+        i = int(np.searchsorted(brk, len(cols) // 2))  # the run holding the middle pixel
+        a = cols[brk[i - 1] + 1] if i > 0 else cols[0]
+        b = cols[brk[i]] if i < len(brk) else cols[-1]
+        if b - a < 2:
+            continue
+        d = depth_mm[r, x + a:x + b + 1]
+        d = d[d > 0]
+        if len(d) < 3:
+            continue
+        out.append((b - a + 1) * float(np.median(d)) * 1e-3 / fx / 2.0)
+    return float(np.median(out)) if out else float("nan")
 
 
 def silhouette_height_m(mask: np.ndarray, z_m: float, fy: float, border_px: int = 1) -> float:
@@ -159,11 +223,13 @@ class MotionModel:
         return self._hips[-1] if self._hips else None
 
 
-def best_match(signature: BodySignature, candidates: list, tolerance: float):
-    """The candidate (objects with a ``signature``) nearest ``signature`` within ``tolerance``, or None."""
-    best, best_d = None, tolerance
+def best_match(signature: BodySignature, candidates: list, tolerances: tuple[float, float] = (0.07, 0.18),
+               key=lambda c: c.signature):  # fmt: skip
+    """The candidate nearest ``signature`` (:meth:`BodySignature.distance` at ``tolerances``) among
+    those within them (distance at most 1), or None; ``key`` gives a candidate's signature."""
+    best, best_d = None, 1.0
     for cand in candidates:
-        d = signature.distance(cand.signature)
+        d = signature.distance(key(cand), tolerances)
         if d <= best_d:
             best, best_d = cand, d
     return best

@@ -15,7 +15,8 @@ from ..joints import JOINT_INDEX as JI
 from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
 from ..segmentation.people import PeopleSegmenter
 from .config import TrackerConfig
-from .identity import BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m
+from .identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
+                       silhouette_width_m)
 from .tracker import Tracker
 
 #: Another person's pixel occludes this one when nearer than this person's torso by this (metres).
@@ -85,6 +86,7 @@ class _Person:
         self.last_model: np.ndarray | None = None  # the last visible frame's model joints (J, 3)
         self.inverted = 0  # frames in a row whose fit was refused as upside down
         self.full_px = 0.0  # the most pixels in sight lately (FULL_PX_DECAY)
+        self.prior: _Person | None = None  # found again by position: who it was taken for (MultiTracker._found_again)
 
 
 class MultiTracker:
@@ -180,13 +182,17 @@ class MultiTracker:
         n_labels = int(labels.max())
         counts = np.bincount(labels.ravel(), minlength=max(n_labels, len(live)) + 1)
         slots: list[_Person | None] = list(live) + [None] * max(0, n_labels - len(live))
+        for k, p in enumerate(live):
+            if p.status == "hidden" and counts[k + 1] > 0:
+                slots[k] = self._found_again(p, fresh=False)  # claimed at its prediction: checked if long away
         # the people without pixels this frame (hidden, or lost by the segmentation just now)
         unseen = [p for k, p in enumerate(live) if counts[k + 1] == 0 and p.motion.last_joints is not None]
         for k in range(len(live), n_labels):
             p = self._new_person(labels == k + 1, depth_mm, unseen)
-            if p in unseen:
-                unseen.remove(p)
-                slots[slots.index(p)] = None  # a hidden person found again away from its prediction
+            for q in (p, p.prior):
+                if q is not None and q in unseen:
+                    unseen.remove(q)
+                    slots[slots.index(q)] = None  # a hidden person found again away from its prediction
             slots[k] = p
         return self._track_slots(depth_mm, labels, slots, counts)
 
@@ -326,7 +332,7 @@ class MultiTracker:
             cols = slice(max(x - m, 0), x + w + m)
             if occluder[max(y - m, 0):y + m + 1, cols].any() or occluder[max(y + h - 1 - m, 0):y + h + m, cols].any():
                 return
-        p.signature.add(height)
+        p.signature.add(height, silhouette_width_m(mask, depth_mm, self.intrinsics.fx))
         if not (height < self.identity.reacquire_growth * p.acquired_height):
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
@@ -442,36 +448,81 @@ class MultiTracker:
             i = int(np.argmin(dist))
             at_limit = self.max_people is not None and len(self._live()) >= self.max_people
             if dist[i] < self.identity.reappear_m or at_limit:
-                return hidden[i]
+                return self._found_again(hidden[i], fresh=False)
         if self.max_people is not None and len({q.id for q in self.people if q.status != "merged"}) >= self.max_people:
             # everyone there is has been seen: this is one of the absent, the one seen last
             absent = [q for q in self.people if q.status == "gone" or q in hidden]
             if absent:
-                q = max(absent, key=lambda q: q.last_seen)
-                q.motion = MotionModel(self.fps, self.identity)  # (its old velocity says nothing now)
-                q.tracker = Tracker(self.config, self.intrinsics)
-                q.status, q.hidden = "hidden", 0
-                return q
+                return self._found_again(max(absent, key=lambda q: q.last_seen), fresh=True)
         p = _Person(self._next_id, Tracker(self.config, self.intrinsics), self.fps, self.identity, self._frame)
         self._next_id += 1
         self.people.append(p)
         return p
 
+    def _found_again(self, q: _Person, fresh: bool) -> _Person:
+        """An absent person ``q`` taken to be back (by position, or as the one seen last when
+        ``max_people`` are known; ``fresh``: its motion and tracker start anew).  After
+        ``verify_hidden_frames`` or more out of sight, with a body signature to check against,
+        the frames from here are a new part (a :class:`_Person` of its own, under ``q``'s id)
+        whose signature :meth:`_confirm` checks against ``q``'s: people who came back in each
+        other's places get each other's ids."""
+        if self._frame - q.last_seen < self.identity.verify_hidden_frames or not len(q.signature):
+            if fresh:
+                q.motion = MotionModel(self.fps, self.identity)  # (its old velocity says nothing now)
+                q.tracker = Tracker(self.config, self.intrinsics)
+                q.status, q.hidden = "hidden", 0
+            return q
+        part = _Person(q.id, Tracker(self.config, self.intrinsics), self.fps, self.identity, self._frame)
+        part.prior = q
+        q.status = "merged"
+        self.people.append(part)
+        return part
+
     def _confirm(self) -> None:
-        """New people seen ``confirm_frames`` frames: the id of an absent person whose body matches."""
+        """New people seen ``confirm_frames`` frames: the id of an absent person whose body
+        matches; people found again by position (:meth:`_found_again`): the id their body says."""
+        tol = (self.identity.shape_tolerance, self.identity.width_tolerance)
         for p in self.people:
             if (p.confirmed or p.status != "active" or p.seen < self.identity.confirm_frames
                     or len(p.signature) < self.identity.min_signature_frames):
                 continue
             absent = [q for q in self.people if q is not p and q.status in ("hidden", "gone")
                       and len(q.signature) >= self.identity.min_signature_frames]
-            match = best_match(p.signature, absent, self.identity.shape_tolerance)
+            if p.prior is not None:
+                self._verify(p, absent, tol)
+                continue
+            match = best_match(p.signature, absent, tol)
             # the signature firms up as the person is seen: no match yet is final only later
             p.confirmed = match is not None or p.seen >= self.identity.confirm_frames + self.identity.decide_frames
             if match is not None:
                 p.id = match.id
                 p.signature.merge(match.signature)
                 match.status = "merged"
+
+    def _verify(self, p: _Person, absent: list, tol: tuple[float, float]) -> None:
+        """A person found again by position (``p.prior``: who it was taken for): kept when its
+        signature since matches the prior's; given the id of an absent person, or exchanged with
+        another person found again, whose signature matches where the prior's does not."""
+        own = p.signature.distance(p.prior.signature, tol)
+        others = [o for o in self.people if o is not p and o.prior is not None and not o.confirmed
+                  and o.status == "active"]  # fmt: skip
+        cands = [(q, None) for q in absent] + [(o.prior, o) for o in others]
+        best = best_match(p.signature, cands, tol, key=lambda c: c[0].signature)
+        if own > 1.0 and best is not None and p.signature.distance(best[0].signature, tol) < own:
+            q, holder = best
+            if holder is None:
+                # an absent person's: the prior is absent again (remembered by its signature)
+                p.prior.status = "gone"
+                q.status = "merged"
+                p.id, p.prior = q.id, q
+            else:
+                # the two came back in each other's places
+                p.id, holder.id = holder.id, p.id
+                p.prior, holder.prior = holder.prior, p.prior
+        elif own > 1.0 and p.seen < self.identity.confirm_frames + self.identity.decide_frames:
+            return  # (the signature firms up as the person is seen)
+        p.confirmed = True
+        p.signature.merge(p.prior.signature)
 
     # ------------------------------------------------------------------ sequences
     def iterate(self, sequence: Sequence, progress: bool = False) -> Iterator[list[PersonPose]]:
