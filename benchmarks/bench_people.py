@@ -83,6 +83,55 @@ def _pred_states(track) -> np.ndarray | None:
     return None if track.joint_state is None else np.asarray(track.joint_state)[:, None]
 
 
+#: The stages timed with ``--stages`` (``(class path, method)``, each's time includes those below it).
+STAGES = (
+    ("rangetrack.tracker.multi:MultiTracker", "step", "frame"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "__call__", "segmentation"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "split", "segmentation (given mask)"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_analyse", "  scene steps"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_owners", "  owners"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_grow", "    growing"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_label_pixels", "  labels"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_clean", "  cleaning"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_learn", "  background"),
+    ("rangetrack.tracker.tracker:Tracker", "step", "trackers"),
+    ("rangetrack.tracker.tracker:Tracker", "_detect", "  detector"),
+    ("rangetrack.tracker.preprocess:", "preprocess", "  preprocess"),
+    ("rangetrack.tracker.search:Searcher", "search", "  search"),
+    ("rangetrack.tracker.multi:MultiTracker", "_measure", "body signature"),
+)
+
+
+def _time_stages(totals: dict) -> None:
+    """Wrap the functions of :data:`STAGES` so that each call adds its wall-clock time to
+    ``totals[label]`` (seconds); for ``--stages``."""
+    import functools  # noqa: PLC0415
+    import importlib  # noqa: PLC0415
+
+    for path, name, label in STAGES:
+        mod_name, cls_name = path.split(":")
+        mod = importlib.import_module(mod_name)
+        owner = getattr(mod, cls_name) if cls_name else mod
+        fn = getattr(owner, name)
+        totals.setdefault(label, 0.0)
+
+        def wrapped(*a, _fn=fn, _label=label, **k):
+            t0 = time.perf_counter()
+            try:
+                return _fn(*a, **k)
+            finally:
+                totals[_label] += time.perf_counter() - t0
+
+        functools.update_wrapper(wrapped, fn)
+        setattr(owner, name, wrapped)
+        if not cls_name:
+            # callers that imported the function by name
+            import rangetrack.tracker.tracker as tracker_mod  # noqa: PLC0415
+
+            if getattr(tracker_mod, name, None) is fn:
+                setattr(tracker_mod, name, wrapped)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("set_dir", nargs="?", default="out/bench")
@@ -100,6 +149,9 @@ def main() -> int:
                     "mask (segmented like the multi-person tracker must)")  # fmt: skip
     ap.add_argument("--visible-px", type=int, default=800, help="also each person's accuracy over the frames "
                     "with at least this many of its pixels in sight (default 800: the walker behind's figure)")
+    ap.add_argument("--stages", action="store_true", help="time the multi-person tracker stage by stage (ms a "
+                    "frame; the timers add a little overhead)")
+    ap.add_argument("--no-alone", action="store_true", help="skip tracking each person alone (no ratios)")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write every figure to OUT (JSON)")
     args = ap.parse_args()
@@ -120,6 +172,8 @@ def main() -> int:
               "checkout yet; nothing to score (run with --oracle to check the split and the scoring)")  # fmt: skip
         return 0
     cfg = TrackerConfig.preset(args.preset)
+    stage_times: dict = {}
+    n_tracked = 0
     max_people = None if args.max_people == "auto" else int(args.max_people)
     results = []
     warmed = False
@@ -136,6 +190,8 @@ def main() -> int:
             # compile the kernels (numba) outside the timing: a few frames of the first sequence
             track_people(seq.subsequence(0, min(5, len(seq))), cfg, max_people)
             warmed = True
+            if args.stages:
+                _time_stages(stage_times)
         t0 = time.perf_counter()
         if args.oracle:
             pred_ids, pred = seq.person_ids + 100, seq.people_joints.copy()
@@ -145,6 +201,7 @@ def main() -> int:
             pred_ids, pred = _pred_arrays(track)
         track_s = time.perf_counter() - t0
         stage_s["track"] += track_s
+        n_tracked += len(seq)
         t0 = time.perf_counter()
         ignore = ignore_hidden(seq.extras["people_visible_px"], seq.extras["people_unoccluded_px"], args.min_visible,
                                min_px=int(args.min_px_fraction * seq.width * seq.height))  # fmt: skip
@@ -168,6 +225,8 @@ def main() -> int:
             t0 = time.perf_counter()
             if args.oracle:
                 alone_joints = alone.joints
+            elif args.no_alone:
+                alone_joints = np.full_like(alone.joints, np.nan)
             else:
                 if args.alone_segment:
                     alone.mask = None
@@ -234,6 +293,18 @@ def main() -> int:
               f"{pooled('joint_state', 'inferred_recall'):.3f}")  # fmt: skip
     if two and not args.oracle:
         print(f"speed with 2 people at 320x240: {np.mean(two):.1f} fps (goal {FPS_GOAL}; one thread, wall clock)")
+    if args.stages and n_tracked:
+        # (the single-person tracks of the people alone are timed too: only the multi-person
+        # tracker's frames are, through MultiTracker.step's share of the trackers' time)
+        print(f"stages of the multi-person tracker, ms a frame over {n_tracked} frames (wall clock, nested "
+              "stages indented; --no-alone to leave out the alone tracks' share of the trackers):")
+        for _, _, label in STAGES:
+            if stage_times.get(label):
+                print(f"  {label:28s} {1e3 * stage_times[label] / n_tracked:7.3f}")
+        frame = stage_times.get("frame", 0.0)
+        seg = stage_times.get("segmentation", 0.0) + stage_times.get("segmentation (given mask)", 0.0)
+        other = frame - seg - stage_times.get("trackers", 0.0) if args.no_alone else float("nan")
+        print(f"  {'bookkeeping (the rest)':28s} {1e3 * other / n_tracked:7.3f}")
     total = sum(stage_s.values())
     print("stages (s): " + ", ".join(f"{k} {v:.1f}" for k, v in stage_s.items()) + f"; total {total:.1f}")
     if args.json:

@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from ..joints import JOINT_INDEX as JI
+from ._identity_kernels import chest_half_width
 
 _HIPS = (JI["left_hip"], JI["right_hip"])
 
@@ -125,11 +126,12 @@ class BodySignature:
 
 
 def silhouette_width_m(mask: np.ndarray, depth_mm: np.ndarray, fx: float, band: tuple[float, float] = (0.18, 0.32),
-                       box: tuple[int, int, int, int] | None = None) -> float:  # fmt: skip
+                       box: tuple[int, int, int, int] | None = None, border_px: int = 2) -> float:  # fmt: skip
     """The half-width of a silhouette's chest: over the rows of ``band`` (fractions of its height
     from the top: below the head and the neck, above the elbows of hanging arms), the median of
     each row's run of pixels holding the row's middle pixel (an arm held apart is left out), in
-    metres at the run's median measured depth.  NaN when no row has such a run.
+    metres at the run's median measured depth.  NaN when no row has such a run, or when the
+    silhouette is within ``border_px`` of the image's left or right side.
 
     Parameters
     ----------
@@ -140,25 +142,11 @@ def silhouette_width_m(mask: np.ndarray, depth_mm: np.ndarray, fx: float, band: 
     box : (x, y, w, h) the mask's bounding box, if known
     """
     x, y, w, h = cv2.boundingRect(np.ascontiguousarray(mask, dtype=np.uint8)) if box is None else box
-    if w == 0 or h < 10:
-        return float("nan")
-    out = []
-    for r in range(y + int(band[0] * h), min(y + int(np.ceil(band[1] * h)) + 1, y + h)):
-        cols = np.flatnonzero(mask[r, x:x + w])
-        if len(cols) < 3:
-            continue
-        brk = np.flatnonzero(np.diff(cols) > 1)
-        i = int(np.searchsorted(brk, len(cols) // 2))  # the run holding the middle pixel
-        a = cols[brk[i - 1] + 1] if i > 0 else cols[0]
-        b = cols[brk[i]] if i < len(brk) else cols[-1]
-        if b - a < 2:
-            continue
-        d = depth_mm[r, x + a:x + b + 1]
-        d = d[d > 0]
-        if len(d) < 3:
-            continue
-        out.append((b - a + 1) * float(np.median(d)) * 1e-3 / fx / 2.0)
-    return float(np.median(out)) if out else float("nan")
+    if w == 0 or h < 10 or x < border_px or x + w > mask.shape[1] - border_px:
+        return float("nan")  # (cut by the image's side: part of the chest may be out of it)
+    r0, r1 = y + int(band[0] * h), min(y + int(np.ceil(band[1] * h)) + 1, y + h)
+    return float(chest_half_width(np.ascontiguousarray(mask, dtype=np.bool_), np.ascontiguousarray(depth_mm, np.uint16),
+                                  int(x), int(y), int(w), int(r0), int(r1), float(fx)))
 
 
 def silhouette_height_m(mask: np.ndarray, z_m: float, fy: float, border_px: int = 1) -> float:
