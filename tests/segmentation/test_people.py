@@ -153,3 +153,35 @@ def test_a_still_person_is_tall_with_a_head_furniture_is_not():
     order = np.argsort(comps.stats[1:, 14]) + 1  # by the leftmost column (CMIN): person, cupboard, half
     assert comps.n == 3 and whole[order[:2]].all()
     assert list(np.flatnonzero(found)) == [order[0]]
+
+
+def test_a_person_partly_hidden_behind_a_standing_one_is_found_furniture_is_not():
+    from rangetrack.segmentation.components import (PersonShape, behind_person, label_components,  # noqa: PLC0415
+                                                    plausible, standing_person)
+
+    h, w, fx = 240, 320, 285.0
+    z = np.full((h, w), 8.0, np.float32)
+    # behind (5 m), its left side hidden by the one in front: a head and a strip of the body
+    # below as narrow as the head (the head test's ratio fails), legs apart
+    hidden = [(0.18, 0.24, 0, 0), (0.12, 0.06, 0, 0.24), (0.2, 0.7, 0.0, 0.3), (0.08, 0.8, -0.05, 1.0),
+              (0.08, 0.8, 0.09, 1.0)]
+    _figure(z, -0.9, 0.55, 5.0, hidden, fx)
+    # a box 1.6 m tall behind the one in front, at its other side; the same shape as the hidden
+    # one alone, away from anyone
+    _figure(z, -0.9, -0.42, 4.0, [(0.3, 1.6, 0, 0)], fx)
+    _figure(z, -0.9, -1.6, 5.0, hidden, fx)
+    _figure(z, -0.9, 0.0, 3.0, _PERSON, fx)  # in front, drawn over them
+    v, u = np.mgrid[0:h, 0:w].astype(np.float32)
+    rays = np.stack([(u - w / 2) / fx, (v - h / 2) / fx, np.ones_like(u)], axis=-1)
+    comps = label_components(z < 7.0, z, rays, np.array([0.0, -1.0, 0.0]), 0.0, 1.0 / fx**2, jump_base_m=0.3)
+    shape = PersonShape()
+    whole = plausible(comps.stats, shape, False)
+    front = standing_person(comps, whole, fx, shape, False)
+    by_depth = {round(float(comps.stats[c, 4]), 1): c for c in range(1, comps.n + 1)}
+    assert list(np.flatnonzero(front)) == [by_depth[3.0]]
+    rest = whole & ~front
+    assert not standing_person(comps, rest, fx, shape, False).any()  # (no head by the ratio)
+    found = behind_person(comps, rest | (~whole & (comps.stats[:, 0] > 0)), front, fx, shape, False)
+    behind = [c for c in range(1, comps.n + 1) if abs(comps.stats[c, 4] - 5.0) < 0.1]
+    touching = max(behind, key=lambda c: comps.stats[c, 2])  # the one at the right, behind the person
+    assert len(behind) == 2 and list(np.flatnonzero(found)) == [touching]

@@ -321,12 +321,18 @@ class Segmenter:
         gap = max(int(np.ceil(cfg.grow_gap_m * self.intrinsics.fx / z_ref)), 1)
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * gap + 1, 2 * gap + 1))
         h, w = self.shape
+        addable = ~too_big & at_depth
+        addable[0] = False
         for _ in range(cfg.grow_rounds):
             # only the chosen pieces' bounding box, widened by the gap, can hold touching pieces
             r0 = max(int(stats[lut, RMIN].min()) - gap, 0)
             r1 = min(int(stats[lut, RMAX].max()) + gap + 1, h)
             c0 = max(int(stats[lut, CMIN].min()) - gap, 0)
             c1 = min(int(stats[lut, CMAX].max()) + gap + 1, w)
+            # (no piece that could join reaches into the box: nothing to grow, the dilation skipped)
+            if not (addable & ~lut & (stats[:, RMAX] >= r0) & (stats[:, RMIN] < r1) & (stats[:, CMAX] >= c0)
+                    & (stats[:, CMIN] < c1)).any():  # fmt: skip
+                break
             labels = comps.labels[r0:r1, c0:c1]
             ring = cv2.dilate(lut[labels].view(np.uint8), kernel).view(bool)
             touching = np.zeros(comps.n + 1, bool)
