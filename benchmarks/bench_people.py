@@ -1,7 +1,8 @@
 """The multi-person split: identity, per-person accuracy against the same motion alone, speed.
 
 Usage: ``python benchmarks/bench_people.py [SET_DIR] [--oracle] [--frames N] [--only TEXT]
-[--max-people N|auto] [--min-visible 0.25] [--alone-segment] [--segment] [--json OUT]``
+[--max-people N|auto] [--min-visible 0.25] [--alone-segment] [--segment] [--visible-px 800]
+[--stages] [--no-alone] [--json OUT]``
 
 ``SET_DIR`` is a folder written by ``rangetrack synth --benchmark`` (default out/bench): every
 sequence of ``SET_DIR/people`` is tracked with ``rangetrack.tracker.multi.track_people`` and
@@ -21,7 +22,13 @@ image. Identity switches across those frames still count.
 
 ``--oracle`` scores the ground truth itself as the prediction (under other ids), a check of the
 split and of the scoring: it must give MOTA 1, IDF1 1, no switch, every re-entry kept and every
-ratio 1. Without ``rangetrack.tracker.multi`` (before the multi-person tracker is merged) the
+ratio 1. Also printed: each person's accuracy over the frames where at least ``--visible-px`` of
+its pixels are in sight (the issue's figure for a walker behind someone: 0.85), and the people's
+per-joint states (``people_joint_state``) against each person's visible joints
+(:func:`rangetrack.evaluation.people.people_joint_visibility`). ``--stages`` times the
+multi-person tracker stage by stage (ms a frame: the segmentation's steps, the trackers', the
+body signature, the rest), best with ``--no-alone`` (the people alone not tracked: no ratios).
+Without ``rangetrack.tracker.multi`` (before the multi-person tracker is merged) the
 script says so and stops, unless ``--oracle``. Timings are wall-clock on one thread, after a
 warm-up of five frames (numba compilation) that is not timed.
 """
@@ -267,7 +274,7 @@ def main() -> int:
           f"{sum(res['idsw'] for res in results)} (crossing + passing_behind: {idsw_hard}, goal 0)")  # fmt: skip
     print(f"re-entries with the same id: {kept}/{reentries}" + (f" = {kept / reentries:.2f} (goal {REENTRY_GOAL})"
                                                                  if reentries else ""))  # fmt: skip
-    if ratios.size:
+    if np.isfinite(ratios).any():
         print(f"accuracy among others / alone: min {np.nanmin(ratios):.3f}, median {np.nanmedian(ratios):.3f}; "
               f"{int(np.sum(ratios >= RATIO_GOAL))}/{ratios.size} people at least {RATIO_GOAL}")  # fmt: skip
     vis_acc = [(res["name"], p["id"], p["accuracy_visible_px"]) for res in results for p in res["people"]
