@@ -184,3 +184,42 @@ def test_flicker_at_the_edge_is_no_reentry():
     assert r["reentries"] == 1 and r["reentries_same_id"] == 1 and r["misses"] == 0
     r = evaluate_people([5, 9], pred, [0, 1], gt)  # not ignored: frame 5 is a re-entry, missed
     assert r["reentries"] == 2 and r["reentries_same_id"] == 1 and r["misses"] == 1
+
+
+def test_per_joint_states_are_scored_per_person_over_the_matched_tracks():
+    gt = people()
+    pred = gt[:, ::-1].copy()  # track columns in the other order
+    pred[:, 0, :5] += 0.5  # person 1's first five joints off (track column 0 is person 1)
+    states = np.full(pred.shape[:3], 2, np.uint8)
+    states[:, 0, :5] = 1  # ... and marked inferred by the track
+    visible = np.ones(gt.shape[:3], bool)
+    visible[:, 1, :5] = False  # truly hidden
+    visible[:, 0, 14] = False  # one of person 0's joints hidden, marked tracked
+    r = evaluate_people([9, 5], pred, [0, 1], gt, pred_states=states, gt_visible=visible)
+    p0, p1 = r["per_person"][0], r["per_person"][1]
+    assert p1["accuracy"] == pytest.approx(10 / 15) and p1["accuracy_tracked"] == 1.0
+    assert p1["accuracy_visible"] == 1.0
+    assert p1["joint_state"]["inferred_precision"] == 1.0 and p1["joint_state"]["inferred_recall"] == 1.0
+    assert p0["joint_state"]["tracked_precision"] == pytest.approx(14 / 15)
+    assert p0["joint_state"]["pairs"] == 15 * T
+    assert r["joint_state"]["pairs"] == 30 * T and r["accuracy_tracked"] == 1.0
+    # without states: no state keys
+    assert "joint_state" not in evaluate_people([9, 5], pred, [0, 1], gt)
+    with pytest.raises(InputError, match="pred_states"):
+        evaluate_people([9, 5], pred, [0, 1], gt, pred_states=states[:, :1])
+
+
+def test_people_joint_visibility_is_seen_on_the_persons_own_pixels():
+    from rangetrack.camera import Intrinsics  # noqa: PLC0415
+    from rangetrack.evaluation.people import people_joint_visibility  # noqa: PLC0415
+
+    k = Intrinsics(100.0, 100.0, 40.0, 30.0)
+    joints = np.zeros((1, 2, 15, 3))
+    joints[0, :, :, 2] = 3.0
+    joints[0, 1, :, 0] = 0.9  # person 1 at u = 70
+    mask = np.zeros((1, 60, 80), np.uint8)
+    depth = np.zeros((1, 60, 80), np.uint16)
+    mask[0, 20:40, 30:50], depth[0, 20:40, 30:50] = 1, 3000  # person 0 around its joints
+    mask[0, 20:40, 60:80], depth[0, 20:40, 60:80] = 2, 2000  # person 1 seen, but a metre nearer
+    vis = people_joint_visibility(joints, mask, depth, k)
+    assert vis.shape == (1, 2, 15) and vis[0, 0].all() and not vis[0, 1].any()

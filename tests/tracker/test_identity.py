@@ -77,3 +77,32 @@ def test_motion_model_predicts_at_constant_velocity_and_bounds_the_speed():
     fast.add(j)
     fast.add(j + np.array([1.0, 0.0, 0.0]))
     assert np.linalg.norm(fast.velocity_m_s()) == pytest.approx(2.0)
+
+
+def test_prediction_moves_along_the_floor_only():
+    m = MotionModel(30.0, IdentityConfig(velocity_frames=4))
+    j = np.zeros((15, 3))
+    for t in range(5):
+        m.add(j + np.array([0.01 * t, -0.02 * t, 3.0]))  # across, and (a poor fit) upwards
+    up = np.array([0.0, -1.0, 0.0])
+    p = m.predict(30, up)
+    assert p[:, 0] == pytest.approx(0.04 + 0.3) and p[:, 1] == pytest.approx(-0.08)
+    assert m.predict(30)[:, 1] == pytest.approx(-0.08 - 0.6)
+
+
+def test_a_body_on_its_head_is_refused():
+    from rangetrack.camera import Intrinsics  # noqa: PLC0415
+    from rangetrack.joints import JOINT_INDEX as JI  # noqa: PLC0415
+    from rangetrack.tracker import TrackerConfig  # noqa: PLC0415
+    from rangetrack.tracker.multi import MultiTracker  # noqa: PLC0415
+
+    mt = MultiTracker(TrackerConfig.preset("full"), Intrinsics(100.0, 100.0, 40.0, 30.0), (60, 80))
+    upright = np.zeros((15, 3))
+    upright[:, 2] = 3.0
+    upright[JI["head"], 1] = -0.8  # (camera y points down)
+    upright[[JI["left_foot"], JI["right_foot"]], 1] = 0.8
+    bent = upright.copy()
+    bent[JI["head"], 1] = 0.6  # bent down to the floor: the head near the feet, not below them
+    flipped = upright.copy()
+    flipped[:, 1] *= -1
+    assert not mt._inverted(upright) and not mt._inverted(bent) and mt._inverted(flipped)
