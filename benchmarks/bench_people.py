@@ -87,7 +87,7 @@ def _pred_states(track) -> np.ndarray | None:
     """(T, Q, 15) the track's per-joint states (None without them)."""
     if getattr(track, "person_ids", None) is not None:
         return getattr(track, "people_joint_state", None)
-    return None if track.joint_state is None else np.asarray(track.joint_state)[:, None]
+    return None if getattr(track, "joint_state", None) is None else np.asarray(track.joint_state)[:, None]
 
 
 #: The stages timed with ``--stages`` (``(class path, method)``, each's time includes those below it).
@@ -164,7 +164,12 @@ def main() -> int:
     args = ap.parse_args()
 
     from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
-    from rangetrack.evaluation.people import evaluate_people, ignore_hidden, people_joint_visibility  # noqa: PLC0415
+    from rangetrack.evaluation.people import evaluate_people, ignore_hidden  # noqa: PLC0415
+
+    try:  # (an older checkout has no per-person states: scored without them)
+        from rangetrack.evaluation.people import people_joint_visibility  # noqa: PLC0415
+    except ImportError:
+        people_joint_visibility = None
     from rangetrack.io import load_sequence_npz  # noqa: PLC0415
     from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
 
@@ -212,12 +217,13 @@ def main() -> int:
         t0 = time.perf_counter()
         ignore = ignore_hidden(seq.extras["people_visible_px"], seq.extras["people_unoccluded_px"], args.min_visible,
                                min_px=int(args.min_px_fraction * seq.width * seq.height))  # fmt: skip
-        states = visible = None
-        if not args.oracle:
-            states = _pred_states(track)
+        states = None if args.oracle or people_joint_visibility is None else _pred_states(track)
+        if states is not None:
             visible = people_joint_visibility(seq.people_joints, seq.people_mask, seq.depth_mm, seq.intrinsics)
-        r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore, pred_states=states,
-                            gt_visible=visible)
+            r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore,
+                                pred_states=states, gt_visible=visible)
+        else:
+            r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore)
         # each person's accuracy where at least --visible-px of its pixels are in sight (the walker behind)
         few = seq.extras["people_visible_px"] < args.visible_px
         r_vis = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore | few)
@@ -225,23 +231,22 @@ def main() -> int:
         counted = np.isfinite(seq.people_joints).all(axis=-1).any(axis=-1) & ~ignore
         people = []
         for k, pid in enumerate(seq.person_ids):
-            alone_path = root / "people_alone" / f"{e['name']}_p{pid}.npz"
-            alone = load_sequence_npz(alone_path)
-            if args.frames:
-                alone = alone.subsequence(0, min(args.frames, len(alone)))
             t0 = time.perf_counter()
-            if args.oracle:
-                alone_joints = alone.joints
-            elif args.no_alone:
-                alone_joints = np.full_like(alone.joints, np.nan)
-            else:
-                if args.alone_segment:
-                    alone.mask = None
-                alone_joints = track_sequence(alone, cfg).joints
+            acc_alone = float("nan")
+            if not args.no_alone:  # (--no-alone: the alone files need not exist)
+                alone = load_sequence_npz(root / "people_alone" / f"{e['name']}_p{pid}.npz")
+                if args.frames:
+                    alone = alone.subsequence(0, min(args.frames, len(alone)))
+                if args.oracle:
+                    alone_joints = alone.joints
+                else:
+                    if args.alone_segment:
+                        alone.mask = None
+                    alone_joints = track_sequence(alone, cfg).joints
+                err = joint_errors(alone_joints, alone.joints)[counted[:, k]]
+                known = ~np.isnan(err)
+                acc_alone = float(np.mean(err[known] <= 0.10)) if known.any() else float("nan")
             stage_s["track_alone"] += time.perf_counter() - t0
-            err = joint_errors(alone_joints, alone.joints)[counted[:, k]]
-            known = ~np.isnan(err)
-            acc_alone = float(np.mean(err[known] <= 0.10)) if known.any() else float("nan")
             acc = r["per_person"][int(pid)]["accuracy"]
             pp = r["per_person"][int(pid)]
             people.append({"id": int(pid), "motion": str(seq.extras["people_motion"][k]), "accuracy": acc,

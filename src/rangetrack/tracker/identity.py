@@ -175,21 +175,29 @@ class MotionModel:
         self.fps = float(fps)
         self.config = config
         self._hips: list[np.ndarray] = []
+        self._frames: list[int] = []  # the count of add() at each of _hips
+        self._n = 0
         self.last_joints: np.ndarray | None = None
 
-    def add(self, joints: np.ndarray) -> None:
-        """A visible frame's joints (15, 3), camera frame, metres."""
+    def add(self, joints: np.ndarray, reliable: bool = True) -> None:
+        """A visible frame's joints (15, 3), camera frame, metres.  ``reliable`` False: a frame
+        whose fit may lag the person (mostly hidden behind someone): the pose is the last one,
+        but the velocity is measured on the reliable frames only."""
         hips = 0.5 * (joints[_HIPS[0]] + joints[_HIPS[1]])
         if not np.isfinite(hips).all():
             return
-        self._hips = (self._hips + [hips])[-(self.config.velocity_frames + 1):]
+        self._n += 1
+        if reliable or not self._hips:
+            keep = self.config.velocity_frames + 1
+            self._hips = (self._hips + [hips])[-keep:]
+            self._frames = (self._frames + [self._n])[-keep:]
         self.last_joints = joints.copy()
 
     def velocity_m_s(self) -> np.ndarray:
         """(3,) metres per second, camera frame (zero before two frames)."""
         if len(self._hips) < 2:
             return np.zeros(3)
-        v = (self._hips[-1] - self._hips[0]) * self.fps / (len(self._hips) - 1)
+        v = (self._hips[-1] - self._hips[0]) * self.fps / max(self._frames[-1] - self._frames[0], 1)
         speed = float(np.linalg.norm(v))
         if speed > self.config.max_speed_m_s:
             v *= self.config.max_speed_m_s / speed

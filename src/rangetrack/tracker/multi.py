@@ -34,6 +34,9 @@ HIDDEN_FRACTION = 0.3
 #: ... that most fading by this factor a frame (to half in about 4.6 s at 30 fps: a person
 #: walking away shows fewer pixels).
 FULL_PX_DECAY = 0.995
+#: With someone nearer, a frame counts for the velocity when it shows this fraction of the most
+#: pixels the person showed lately.
+RELIABLE_FRACTION = 0.6
 #: The predicted joints' box, grown by this (metres), where the one in front must cover them.
 BOX_MARGIN_M = 0.25
 
@@ -167,7 +170,7 @@ class MultiTracker:
         live = self._live()
         if people_mask is not None:
             labels, slots, counts = self._given_people(np.asarray(people_mask), person_ids, live)
-            return self._track_slots(depth_mm, labels, slots, counts)
+            return self._track_slots(depth_mm, labels, slots, counts, carry=False)
         predicted = [self._predicted(p) for p in live]
         n_active = sum(p.status == "active" for p in live)
         if self.max_people is None:
@@ -233,8 +236,13 @@ class MultiTracker:
         return cv2.LUT(people_mask, lut), slots, slot_counts
 
     def _track_slots(self, depth_mm: np.ndarray, labels: np.ndarray, slots: list,
-                     counts: np.ndarray | None = None) -> list[PersonPose]:
-        """Each slot's person tracked on its pixels (``labels == k + 1``), hidden without any."""
+                     counts: np.ndarray | None = None, carry: bool = True) -> list[PersonPose]:
+        """Each slot's person tracked on its pixels (``labels == k + 1``), hidden without any;
+        ``carry``: a person mostly hidden behind someone nearer is carried by its motion
+        (:meth:`_behind`; not with per-person masks, whose few pixels are surely the person's:
+        fitted to them, the walker behind of ``passing_behind_n2`` stays within 0.5 m, carried it
+        drifts out (MOTA 0.989 against 0.946), while from the depth alone carrying it gives 1.000
+        against 0.897)."""
         if counts is None:
             counts = np.bincount(labels.ravel(), minlength=len(slots) + 1)
         present = [k for k in range(len(slots)) if slots[k] is not None and counts[k + 1] > 0]
@@ -247,7 +255,7 @@ class MultiTracker:
                 # only someone nearer can hide part of this person (None: exactly no occluder)
                 nearer = any(z_mm[j] < z_mm[k] for j in present if j != k)
                 occluder = self._occluder(labels, k, depth_mm, z_mm[k]) if nearer else None
-                if occluder is not None and self._behind(p, counts[k + 1], occluder):
+                if carry and occluder is not None and self._behind(p, counts[k + 1], occluder):
                     # mostly hidden behind someone nearer: the few pixels in sight would drag
                     # the whole body into them; carried by its own motion until it comes out
                     self._carry(p, records, refit=False)
@@ -269,7 +277,9 @@ class MultiTracker:
                     p.full_px = max(p.full_px * FULL_PX_DECAY, float(counts[k + 1]))
                     p.status, p.hidden, p.last_seen = "active", 0, self._frame
                     p.seen += 1
-                    p.motion.add(pose.joints)
+                    # (the velocity from the frames it is well in sight: a fit to part of the
+                    # body lags as it goes behind someone)
+                    p.motion.add(pose.joints, reliable=occluder is None or counts[k + 1] >= RELIABLE_FRACTION * p.full_px)
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
                     records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints,
