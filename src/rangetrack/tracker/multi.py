@@ -34,8 +34,8 @@ HIDDEN_FRACTION = 0.3
 #: ... that most fading by this factor a frame (to half in about 4.6 s at 30 fps: a person
 #: walking away shows fewer pixels).
 FULL_PX_DECAY = 0.995
-#: With someone nearer, a frame counts for the velocity when it shows this fraction of the most
-#: pixels the person showed lately.
+#: A frame counts for the velocity unless someone nearer hides the person (as ``_behind``'s)
+#: below this fraction of the most pixels it showed lately.
 RELIABLE_FRACTION = 0.6
 #: The predicted joints' box, grown by this (metres), where the one in front must cover them.
 BOX_MARGIN_M = 0.25
@@ -279,7 +279,8 @@ class MultiTracker:
                     p.seen += 1
                     # (the velocity from the frames it is well in sight: a fit to part of the
                     # body lags as it goes behind someone)
-                    p.motion.add(pose.joints, reliable=occluder is None or counts[k + 1] >= RELIABLE_FRACTION * p.full_px)
+                    p.motion.add(pose.joints, reliable=occluder is None
+                                 or not self._behind(p, counts[k + 1], occluder, RELIABLE_FRACTION))
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
                     records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints,
@@ -362,12 +363,12 @@ class MultiTracker:
         feet = min(h[JI["left_foot"]], h[JI["right_foot"]])
         return bool(h[JI["head"]] < feet - INVERTED_M)
 
-    def _behind(self, p: _Person, n_px: int, occluder: np.ndarray) -> bool:
-        """Whether a tracked person shows under ``HIDDEN_FRACTION`` of the most pixels it showed
-        lately because someone nearer hides the rest: the occluder covers at least half the
-        missing pixels within the box of its predicted joints (grown by ``BOX_MARGIN_M``).  A
-        person leaving the image at its edge, or turning side-on, has no such cover."""
-        if p.tracker._lost or p.last_model is None or p.full_px <= 0 or n_px >= HIDDEN_FRACTION * p.full_px:
+    def _behind(self, p: _Person, n_px: int, occluder: np.ndarray, fraction: float = HIDDEN_FRACTION) -> bool:
+        """Whether a tracked person shows under ``fraction`` of the most pixels it showed lately
+        because someone nearer hides the rest: the occluder covers at least half the missing
+        pixels within the box of its predicted joints (grown by ``BOX_MARGIN_M``).  A person
+        leaving the image at its edge, or turning side-on, has no such cover."""
+        if p.tracker._lost or p.last_model is None or p.full_px <= 0 or n_px >= fraction * p.full_px:
             return False
         joints = p.motion.predict(self._frame - p.last_seen, self._up())
         z = joints[:, 2]
