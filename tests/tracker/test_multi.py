@@ -157,3 +157,16 @@ def test_people_are_yielded_with_ids_each_frame():
         assert p.joints.shape == (15, 3) and not p.lost
     err = [min(np.mean(np.linalg.norm(p.joints - seq.people_joints[29, c], axis=1)) for p in frames[-1]) for c in range(2)]
     assert max(err) < 0.12
+
+
+def test_a_person_found_again_without_motion_is_not_taken_for_hidden():
+    # (a per-person mask's person back after being gone has a fresh motion model: nothing to
+    # predict it by yet, so it is fitted, not carried)
+    seq = make_sequence("wave", frames=1, seed=4, resolution=(160, 120))
+    mt = MultiTracker(CFG, seq.intrinsics, (seq.height, seq.width), seq.fps, max_people=2)
+    mt.step(seq.depth_mm[0], people_mask=seq.mask[0].astype(np.uint8))
+    p = mt.people[0]
+    p.motion = type(p.motion)(seq.fps, mt.identity)
+    p.full_px = 1e6
+    occ = np.ones((seq.height, seq.width), bool)
+    assert p.last_model is not None and not mt._behind(p, 10, occ)

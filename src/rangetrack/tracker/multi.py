@@ -263,7 +263,8 @@ class MultiTracker:
                 mask = labels == k + 1
                 acquiring = p.tracker._lost
                 pose = p.tracker.step(depth_mm, mask, occluder=occluder)
-                if not pose.lost and not acquiring and self._inverted(pose.joints) and p.last_model is not None:
+                if (not pose.lost and not acquiring and p.last_model is not None and p.motion.last_joints is not None
+                        and self._inverted(pose.joints)):
                     # turned upside down (the head below the feet): a partly hidden person's fit
                     # gone wrong, the part in sight fitted by the body the other way up; the
                     # person is carried by their own motion instead, and acquired afresh if it
@@ -371,6 +372,8 @@ class MultiTracker:
         if p.tracker._lost or p.last_model is None or p.full_px <= 0 or n_px >= fraction * p.full_px:
             return False
         joints = p.motion.predict(self._frame - p.last_seen, self._up())
+        if joints is None:
+            return False  # (no motion since it was found again)
         z = joints[:, 2]
         if not (np.isfinite(joints).all() and (z > 0.1).all()):
             return False
