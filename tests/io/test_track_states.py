@@ -98,3 +98,51 @@ def test_convert_maps_our_states_onto_theirs(tmp_path):
     save_skeleton_csv(tr.joints, np.arange(3) / 30.0, tmp_path / "v1.csv", KINECT_V1)
     v1 = [ln.split(",") for ln in (tmp_path / "v1.csv").read_text().splitlines()]
     assert len(v1[0]) == 7 and [r[6] for r in v1 if r[0] == "0" and r[2] == "KNEE_LEFT"] == ["2"]
+
+
+@pytest.mark.parametrize("ext", [".csv", ".jsonl"])
+def test_text_tracks_read_their_states_back(tmp_path, ext):
+    from rangetrack.io.track_files import load_track  # noqa: PLC0415
+
+    tr = _track()
+    write_track(tr, tmp_path / f"t{ext}")
+    back = load_track(tmp_path / f"t{ext}")
+    np.testing.assert_array_equal(back.joint_state, tr.joint_state)
+    np.testing.assert_allclose(back.joint_confidence, tr.joint_confidence, atol=5e-4)
+    write_track(_track(states=False), tmp_path / f"plain{ext}")
+    assert load_track(tmp_path / f"plain{ext}").joint_state is None
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda line: line.replace(",2,0.900", ",7,0.900", 1), r"row 2: state is '7', expected 0 \(not tracked\)"),
+    (lambda line: line.replace(",2,0.900", ",2,1.900", 1), r"row 2: confidence is '1.900', expected a confidence in 0-1"),
+    (lambda line: line.replace(",2,0.900", ",x,0.900", 1), r"row 2: state is 'x', expected 0"),
+])  # fmt: skip
+def test_a_bad_state_in_a_csv_track_is_refused(tmp_path, edit, message):
+    from rangetrack.io.track_files import load_track  # noqa: PLC0415
+
+    write_track(_track(), tmp_path / "t.csv")
+    lines = (tmp_path / "t.csv").read_text().splitlines(keepends=True)
+    lines[1] = edit(lines[1])
+    (tmp_path / "t.csv").write_text("".join(lines))
+    with pytest.raises(InputError, match=message):
+        load_track(tmp_path / "t.csv")
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda o: o["state"].update(head="seen"), r"line 1: state of head is 'seen', expected 0 \(not tracked\)"),
+    (lambda o: o["confidence"].update(head=-0.5), r"line 1: confidence of head is -0.5, expected a confidence in 0-1"),
+    (lambda o: o.pop("confidence"), r"line 1: state and confidence are dict and NoneType, expected both objects"),
+    (lambda o: o["state"].update(nose="tracked"), r"line 1: state of joint 'nose', expected one of the 15"),
+])  # fmt: skip
+def test_a_bad_state_in_a_jsonl_track_is_refused(tmp_path, edit, message):
+    from rangetrack.io.track_files import load_track  # noqa: PLC0415
+
+    write_track(_track(), tmp_path / "t.jsonl")
+    lines = (tmp_path / "t.jsonl").read_text().splitlines()
+    obj = json.loads(lines[0])
+    edit(obj)
+    lines[0] = json.dumps(obj)
+    (tmp_path / "t.jsonl").write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError, match=message):
+        load_track(tmp_path / "t.jsonl")

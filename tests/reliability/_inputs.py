@@ -398,7 +398,24 @@ TRACK_CASES: tuple[tuple[str, Callable, str], ...] = (
     ("track-format-version", lambda d, t: _track(d, t, "t.npz", format_version=np.int64(2)),
      r"t\.npz: format_version is .*, expected 1"),
     ("track-length", lambda d, t: _track_short(d, t), r"t\.npz: track has 3 frames, expected 6 like the sequence"),
+    ("track-state-value", lambda d, t: _track(d, t, "t.npz", joint_state=lambda a: np.full_like(a, 5)),
+     r"t\.npz: joint_state holds 5, expected 0 \(not tracked\), 1 \(inferred\) or 2 \(tracked\)"),
+    ("track-state-dtype", lambda d, t: _track(d, t, "t.npz", joint_state=lambda a: a.astype(np.float32)),
+     r"t\.npz: joint_state has dtype float32, expected uint8"),
+    ("track-state-shape", lambda d, t: _track(d, t, "t.npz", joint_state=lambda a: a[:, :14]),
+     r"t\.npz: joint_state has .*\(6, 14\).*, expected \(6, 15\)"),
+    ("track-state-alone", lambda d, t: _track_without(d, t, "joint_confidence"),
+     r"t\.npz: has joint_state but no 'joint_confidence', expected both of joint_state, joint_confidence"),
+    ("track-confidence-range", lambda d, t: _track(d, t, "t.npz", joint_confidence=lambda a: np.full_like(a, 1.5)),
+     r"t\.npz: joint_confidence holds values outside 0-1, expected a confidence in 0-1"),
 )
+
+
+def _track_without(d: Path, track_path: Path, key: str) -> Path:
+    with np.load(track_path) as f:
+        arrays = {k: v for k, v in f.items() if k != key}
+    _savez(d / "t.npz", arrays)
+    return d / "t.npz"
 
 
 def _track_short(d: Path, track_path: Path) -> Path:

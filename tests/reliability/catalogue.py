@@ -88,6 +88,11 @@ INPUT = {
     "track-joint-names": "`joint_names` in reverse order",
     "track-pickled-object": "`objective` a pickled object array",
     "track-format-version": "`format_version` 2",
+    "track-state-value": "`joint_state` 5 everywhere",
+    "track-state-dtype": "`joint_state` float32",
+    "track-state-shape": "`joint_state` (T, 14)",
+    "track-state-alone": "`joint_state` without `joint_confidence`",
+    "track-confidence-range": "`joint_confidence` 1.5 everywhere",
     "track-length": "3 frames for a 6-frame sequence",
 }
 

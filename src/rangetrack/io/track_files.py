@@ -1,8 +1,10 @@
 """Read a track back from any format ``rangetrack track`` writes: ``.npz``, ``.csv``, ``.jsonl``, ``.bvh``.
 
-The text formats carry the joints (and the ``.jsonl`` the scale and objective) but not the
-tracker's internal state or the body shape; what they do not hold is NaN (objective: NaN where
-a frame has no joint, so :attr:`Track.lost` still marks the frames without a pose). A ``.bvh``
+The text formats carry the joints (and the ``.jsonl`` the scale and objective), and the per-joint
+states where they were written with them (the CSV's ``state,confidence`` columns, the JSONL's
+``state`` and ``confidence`` objects; one person only), but not the tracker's internal state or
+the body shape; what they do not hold is NaN (objective: NaN where a frame has no joint, so
+:attr:`Track.lost` still marks the frames without a pose). A ``.bvh``
 holds one person; a multi-person BVH track is one file per person (``NAME_p<id>.bvh``).
 """
 
@@ -15,7 +17,7 @@ import os
 import numpy as np
 
 from ..errors import InputError
-from ..joints import JOINT_NAMES, N_JOINTS
+from ..joints import JOINT_NAMES, JOINT_NOT_TRACKED, JOINT_STATE_NAMES, JOINT_TRACKED, N_JOINTS
 from .track import Track, load_track_npz
 
 #: The formats :func:`load_track` reads.
@@ -59,8 +61,30 @@ def _number(path, where: str, value) -> float:
     return v
 
 
+def _state(path, where: str, value) -> int:
+    """A joint's state, 0 1 2 or its name (``tracked`` ...), checked."""
+    if isinstance(value, str) and value in JOINT_STATE_NAMES:
+        return JOINT_STATE_NAMES.index(value)
+    try:
+        v = int(value)
+    except (TypeError, ValueError):
+        v = -1
+    if not JOINT_NOT_TRACKED <= v <= JOINT_TRACKED or isinstance(value, float):
+        raise InputError(path, f"{where} is {value!r}, expected 0 (not tracked), 1 (inferred) or 2 (tracked)")
+    return v
+
+
+def _confidence(path, where: str, value) -> float:
+    """A joint's confidence in 0-1, or NaN (empty, null), checked."""
+    v = _number(path, where, value)
+    if np.isfinite(v) and not 0.0 <= v <= 1.0:
+        raise InputError(path, f"{where} is {value!r}, expected a confidence in 0-1 (empty: none)")
+    return v
+
+
 def _csv_rows(path):
-    """(frame, person or None, {joint: xyz}, scale, objective) per row group of a CSV track."""
+    """(frame, person or None, {joint: xyz}, scale, objective, {joint: (state, confidence)})
+    per row of a CSV track."""
     with open(path, encoding="utf-8", newline="") as fh:
         reader = csv.DictReader(fh)
         need = {"frame", "joint", "x", "y", "z"}
@@ -68,6 +92,9 @@ def _csv_rows(path):
             raise InputError(path, f"columns {reader.fieldnames}, expected frame,time,[person,]joint,x,y,z "
                              "(a track CSV of rangetrack track)")
         people = "person" in reader.fieldnames
+        states = "state" in reader.fieldnames
+        if states and "confidence" not in reader.fieldnames:
+            raise InputError(path, "has a state column but no confidence column, expected both (FORMAT.md)")
         for i, r in enumerate(reader, start=2):
             if r["joint"] not in JOINT_NAMES:
                 raise InputError(path, f"row {i}: joint {r['joint']!r}, expected one of the 15 canonical joints")
@@ -76,7 +103,9 @@ def _csv_rows(path):
             except (TypeError, ValueError):
                 raise InputError(path, f"row {i}: frame {r['frame']!r}, expected a whole number") from None
             xyz = [_number(path, f"row {i}: {k}", r[k]) for k in "xyz"]
-            yield frame, person, {r["joint"]: xyz}, np.nan, np.nan
+            state = ({r["joint"]: (_state(path, f"row {i}: state", r["state"]),
+                                   _confidence(path, f"row {i}: confidence", r["confidence"]))} if states else {})
+            yield frame, person, {r["joint"]: xyz}, np.nan, np.nan, state
 
 
 def _jsonl_rows(path):
@@ -95,14 +124,32 @@ def _jsonl_rows(path):
                     if e.get("lost") is False and not np.isfinite(obj_value):
                         obj_value = 0.0
                     yield (frame, int(e["person"]) if "people" in obj else None, joints,
-                           _number(path, f"line {i}: scale", e.get("scale")), obj_value)
+                           _number(path, f"line {i}: scale", e.get("scale")), obj_value, _jsonl_states(path, i, e))
             except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
                 raise InputError(path, f"line {i} is not a frame of a JSON lines track ({exc})") from None
 
 
+def _jsonl_states(path, i: int, e: dict) -> dict:
+    """{joint: (state, confidence)} of one JSONL entry (empty without ``state``), checked."""
+    if "state" not in e and "confidence" not in e:
+        return {}
+    state, conf = e.get("state"), e.get("confidence")
+    if not isinstance(state, dict) or not isinstance(conf, dict):
+        raise InputError(path, f"line {i}: state and confidence are {type(state).__name__} and "
+                         f"{type(conf).__name__}, expected both objects {{joint: value}} (FORMAT.md)")
+    out = {}
+    for name, value in state.items():
+        if name not in JOINT_NAMES:
+            raise InputError(path, f"line {i}: state of joint {name!r}, expected one of the 15 canonical joints")
+        out[name] = (_state(path, f"line {i}: state of {name}", value),
+                     _confidence(path, f"line {i}: confidence of {name}", conf.get(name)))
+    return out
+
+
 def _track_from_rows(path, rows) -> Track:
     frames: dict = {}
-    for frame, person, joints, scale, objective in rows:
+    states: dict = {}
+    for frame, person, joints, scale, objective, state in rows:
         if frame < 0:
             raise InputError(path, f"frame {frame}, expected 0 or more")
         entry = frames.setdefault(frame, {}).setdefault(person, [np.full((N_JOINTS, 3), np.nan), np.nan, np.nan])
@@ -111,6 +158,8 @@ def _track_from_rows(path, rows) -> Track:
                 raise InputError(path, f"joint {name!r}, expected one of the 15 canonical joints")
             entry[0][JOINT_NAMES.index(name)] = xyz
         entry[1], entry[2] = scale, objective
+        for name, value in state.items() if person is None else ():  # (the people's states are not kept)
+            states[(frame, JOINT_NAMES.index(name))] = value
     if not frames:
         raise InputError(path, "holds no frames, expected a track")
     t = max(frames) + 1
@@ -122,7 +171,14 @@ def _track_from_rows(path, rows) -> Track:
             joints[f], scale[f], objective[f] = per[None]
         seen = np.isfinite(joints).all(axis=2).any(axis=1)
         objective = np.where(np.isnan(objective) & seen, 0.0, objective)  # (a CSV has no objective)
-        return Track(joints=joints, scale=scale, proposal=np.zeros(t, np.int16), objective=objective)
+        joint_state = joint_confidence = None
+        if states:  # (a joint of a frame the file gives no state for: not tracked)
+            joint_state = np.full((t, N_JOINTS), JOINT_NOT_TRACKED, np.uint8)
+            joint_confidence = np.full((t, N_JOINTS), np.nan, np.float32)
+            for (f, j), (sv, cv) in states.items():
+                joint_state[f, j], joint_confidence[f, j] = sv, cv
+        return Track(joints=joints, scale=scale, proposal=np.zeros(t, np.int16), objective=objective,
+                     joint_state=joint_state, joint_confidence=joint_confidence)
     if None in ids:
         raise InputError(path, "mixes rows with and without a person, expected one or the other")
     p = len(ids)
