@@ -93,7 +93,7 @@ def test_a_required_output_given_by_its_old_spelling_or_missing(tmp_path, capsys
 
 @pytest.mark.parametrize("argv,message", [
     (["live", "--camera", "k4a", "--variant", "fast"], "--variant: 'fast', expected full or aicp"),
-    (["synth", "--motion", "wave", "--sensor", "lidar", "-o", "x.npz"], "expected kinect, tof, realsense or realsense-d455"),
+    (["synth", "--motion", "wave", "--sensor", "lidar", "-o", "x.npz"], "expected kinect, tof, kinect-v2, realsense or realsense-d455"),
     (["experiments", "--data", "d", "-o", "r", "--split", "train"], "--split: 'train', expected test or tune"),
 ])
 def test_values_are_validated_in_one_line(argv, message, capsys):

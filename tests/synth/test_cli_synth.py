@@ -33,7 +33,7 @@ def test_small_sequence_written_and_valid(tmp_path, capsys):
         (["--motion", "moonwalk", "-o", "x.npz"], "unknown motion 'moonwalk'"),
         (["--motion", "wave", "--frames", "ten", "-o", "x.npz"], "--frames: 'ten', expected an integer"),
         (["--motion", "wave", "--frames", "0", "-o", "x.npz"], "expected at least 1"),
-        (["--motion", "wave", "--sensor", "lidar", "-o", "x.npz"], "expected kinect, tof, realsense or realsense-d455"),
+        (["--motion", "wave", "--sensor", "lidar", "-o", "x.npz"], "expected kinect, tof, kinect-v2, realsense or realsense-d455"),
         (["--motion", "wave", "--resolution", "big", "-o", "x.npz"], "expected WxH"),
         (["--motion", "wave"], "expected -o OUT.npz"),
         (["--motion", "wave", "-o", "x.png"], "must be a .npz"),

@@ -119,3 +119,21 @@ def test_track_and_eval_report_the_states(tmp_path, capsys):
     assert track.joint_state.shape == (6, 15) and set(np.unique(track.joint_state)) <= {1, 2}
     legs = [JOINT_INDEX[n] for n in ("left_knee", "right_knee", "left_foot", "right_foot")]
     assert (track.joint_state[:, legs] == 1).all()  # hidden below the desk or beyond the image: inferred
+
+
+def test_a_side_cut_loses_one_arm_and_clutter_stands_beside_the_person():
+    left = make_close_sequence("gesture", "standing", "waist", frames=12, seed=5, resolution=(160, 120), side="left",
+                               near_clutter=3)  # fmt: skip
+    assert left.name == "close_standing_gesture_waist_left_s5_kinect"
+    k, in_view = left.intrinsics, left.extras["joint_in_view"]
+    torso = left.joints[:, JOINT_INDEX["torso"]]
+    assert (k.fx * torso[:, 0] / torso[:, 2] + k.cx < 0.5 * left.width).all()  # the person on the image's left
+    assert in_view[:, JOINT_INDEX["head"]].all()
+    arms = [JOINT_INDEX[n] for n in ("left_elbow", "left_hand", "right_elbow", "right_hand")]
+    assert (~in_view[:, arms]).any(axis=1).mean() > 0.5  # an arm beyond the side edge in most frames
+    plain = make_close_sequence("gesture", "standing", "waist", frames=12, seed=5, resolution=(160, 120), side="left")
+    np.testing.assert_array_equal(plain.joints, left.joints)  # the same person and camera
+    changed = (plain.depth_mm[0].astype(int) - left.depth_mm[0]) > 50  # something nearer than the wall
+    assert changed.sum() > 50 and not (changed & plain.extras["mask_true"][0].astype(bool)).any()
+    with pytest.raises(InputError, match="expected left or right"):
+        make_close_sequence("gesture", "standing", "waist", frames=2, side="top")

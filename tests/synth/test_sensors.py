@@ -98,7 +98,7 @@ def test_tof_flying_pixels_at_edges_and_noise():
 
 
 def test_sensor_arguments_refused():
-    with pytest.raises(InputError, match="expected kinect, tof, realsense or realsense-d455"):
+    with pytest.raises(InputError, match="expected kinect, tof, kinect-v2, realsense or realsense-d455"):
         make_sensor("lidar")
     with pytest.raises(InputError, match="4:3"):
         make_sensor("kinect", (320, 200))
@@ -132,3 +132,27 @@ def test_incidence_angle_of_a_tilted_plane_and_grazing_dropout():
     steep = seen & (expected > 0.3)
     assert grazing.sum() > 300 and steep.sum() > 1000
     assert (d[grazing] == 0).mean() > 0.3 and (d[steep] == 0).mean() < 0.05
+
+
+def test_kinect_v2_time_of_flight_noise_range_and_edges():
+    sensor = make_sensor("kinect-v2")
+    assert (sensor.width, sensor.height) == (512, 424) and not sensor.has_shadow
+    k = sensor.intrinsics
+    assert k.fx == pytest.approx(365.5) and 2 * np.degrees(np.arctan(256 / k.fx)) == pytest.approx(70.6, abs=1.0)
+    assert make_sensor("kinect-v2", (256, 212)).intrinsics.fx == pytest.approx(365.5 / 2)
+    kinds, params = _box_before_wall(sensor.width, sensor.height, k, box_z=1.0, wall_z=5.0)
+    z, _ = render_depth(kinds, params, k, sensor.width, sensor.height)
+    d = tof_measure(z, sensor, np.random.default_rng(3)) / 1000.0
+    fg = z < 2.5
+    edge = np.zeros_like(fg)
+    for axis in (0, 1):
+        for s in (-1, 1):
+            edge |= np.roll(fg, s, axis) != fg
+    assert (d[~fg & ~edge] == 0).all()  # the wall at 5 m is beyond the 4.5 m range
+    inner = fg & ~edge
+    assert (d[inner] > 0).all()
+    assert (d[edge & fg] == 0).mean() > 0.1  # the driver's filter drops edge pixels
+    assert (d[edge & fg] > 1.05).any()  # and some of the rest fly
+    centre = d[200:224, 240:272]
+    assert centre.std() == pytest.approx(tof_sigma(1.0, sensor.tof_sigma), rel=0.3)
+    assert tof_sigma(1.0, sensor.tof_sigma) < tof_sigma(1.0)  # quieter than the SR4000 model

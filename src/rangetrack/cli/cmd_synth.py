@@ -38,9 +38,10 @@ def register(sub) -> None:
     p.add_argument("--frames", metavar="N", help="number of frames (default 300; 240 with --people; a motion "
                    "capture clip may be shorter: it is not looped)")
     p.add_argument("--seed", help="random seed: subject, camera, scene, noise (default 0)")
-    p.add_argument("--sensor", help="kinect, tof, realsense (a D435: active stereo) or realsense-d455 "
-                   "(default kinect; docs/synth.md)")
-    p.add_argument("--resolution", metavar="WxH", help="image size (default 320x240 kinect, 176x144 tof, "
+    p.add_argument("--sensor", help="kinect, tof, kinect-v2 (time of flight), realsense (a D435: active stereo) "
+                   "or realsense-d455 (default kinect; docs/synth.md)")
+    p.add_argument("--resolution", metavar="WxH", help="image size (default 320x240 kinect, 176x144 tof, 512x424 "
+                   "kinect-v2, "
                    "848x480 realsense, which also takes 640x480 and its other depth modes)")
     p.add_argument("--filters", metavar="LIST", help="realsense: the SDK's post-processing filters, "
                    "comma-separated: spatial, temporal (default none, as a .bag records the depth)")

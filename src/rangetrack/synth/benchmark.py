@@ -178,12 +178,15 @@ class CloseItem:
     cut: str
     seed: int
     sensor: str = "kinect"
-    resolution: tuple = (320, 240)
+    resolution: tuple | None = (320, 240)
     frames: int = 240
+    side: str | None = None
+    near_clutter: int = 0
 
     @property
     def name(self) -> str:
-        return f"close_{self.setting}_{self.motion}_{self.cut}_s{self.seed}_{self.sensor}"
+        side = "" if self.side is None else f"_{self.side}"
+        return f"close_{self.setting}_{self.motion}_{self.cut}{side}_s{self.seed}_{self.sensor}"
 
 
 #: The close-range split (``close/tune``, ``close/test``): every motion, setting and cut in each
@@ -213,6 +216,25 @@ CLOSE_BENCHMARK: tuple[CloseItem, ...] = (
     CloseItem("test", "gesture", "standing", "hips", 5010),
 )
 
+#: A second close-range set, more varied (``benchmarks/make_close_varied.py``; not part of
+#: ``synth --benchmark``): Kinect v2 at 512x424 and Kinect v1 at 640x480, the image's side edge
+#: cutting a shoulder and an arm as well as the lower edge cutting the body, things standing
+#: beside the person (a lamp, a plant, a shelf), 150 frames each.
+CLOSE_VARIED_BENCHMARK: tuple[CloseItem, ...] = (
+    CloseItem("tune", "reach", "desk", "waist", 6001, "kinect-v2", None, 150, "left", 2),
+    CloseItem("tune", "face", "sofa", "chest", 6002, "kinect-v2", None, 150, None, 1),
+    CloseItem("tune", "gesture", "standing", "hips", 6003, "kinect", (640, 480), 150, "right", 2),
+    CloseItem("tune", "desk_work", "desk", "hips", 6004, "kinect-v2", None, 150, "right", 0),
+    CloseItem("tune", "cross_arms", "sofa", "waist", 6005, "kinect", (640, 480), 150, None, 3),
+    CloseItem("tune", "stretch", "standing", "waist", 6006, "kinect-v2", None, 150, "left", 1),
+    CloseItem("test", "reach", "sofa", "hips", 7001, "kinect-v2", None, 150, "right", 2),
+    CloseItem("test", "face", "desk", "waist", 7002, "kinect", (640, 480), 150, "left", 1),
+    CloseItem("test", "gesture", "desk", "chest", 7003, "kinect-v2", None, 150, None, 3),
+    CloseItem("test", "desk_work", "desk", "waist", 7004, "kinect", (640, 480), 150, "left", 2),
+    CloseItem("test", "cross_arms", "standing", "chest", 7005, "kinect-v2", None, 150, "right", 0),
+    CloseItem("test", "stretch", "sofa", "waist", 7006, "kinect-v2", None, 150, None, 2),
+)
+
 #: The quick set's close-range sequence: 20 frames at a desk.
 CLOSE_QUICK: tuple[CloseItem, ...] = (CloseItem("test", "reach", "desk", "waist", 9004, frames=20),)
 
@@ -221,12 +243,16 @@ def _make_close(item: CloseItem, out_dir: str) -> dict:
     from .closerange import make_close_sequence  # noqa: PLC0415 - only the close split needs it
 
     seq = make_close_sequence(item.motion, item.setting, item.cut, frames=item.frames, seed=item.seed,
-                              sensor=item.sensor, resolution=item.resolution)  # fmt: skip
+                              sensor=item.sensor, resolution=item.resolution, side=item.side,
+                              near_clutter=item.near_clutter)  # fmt: skip
     rel = f"close/{item.split}/{item.name}.npz"
     save_sequence_npz(seq, Path(out_dir) / rel)
     in_view, visible = seq.extras["joint_in_view"], seq.extras["joint_visible"]
     entry = asdict(item)
-    entry.update(name=item.name, file=rel, frames=len(seq), resolution=list(item.resolution),
+    for key in ("side", "near_clutter"):  # (the close split's manifest stays as it was without them)
+        if not entry[key]:
+            del entry[key]
+    entry.update(name=item.name, file=rel, frames=len(seq), resolution=[seq.width, seq.height],
                  subject_height=round(float(seq.extras["subject_height"]), 4),
                  camera_distance=round(float(seq.extras["camera_distance"]), 3),
                  joints_in_view=round(float(in_view.mean()), 4), joints_visible=round(float(visible.mean()), 4))  # fmt: skip

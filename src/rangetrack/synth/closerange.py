@@ -46,7 +46,7 @@ from .body import BOX, N_PARAMS, PLANE, REFERENCE_HEIGHT, ROUND_CONE, Build, Sub
 from .generate import _turn, render_frame
 from .motions import Key, _sway
 from .render import CameraPose, Scene, look_at, scene_primitives
-from .sensors import KINECT_RANGE, TOF_RANGE, make_sensor
+from .sensors import KINECT_RANGE, make_sensor
 from .skeleton import PARAM_INDEX, PARAMS, POINT_INDEX, ground_contact, points_from_angles, pose_vector
 
 #: The settings, with a one-line description each.
@@ -342,6 +342,30 @@ def _standing_scene(b: _Builder, points, rng, camera_z: float) -> None:
         _clutter(b, rng, x - 0.4, x + 0.4, near + 0.05, near + depth - 0.05, top, int(rng.integers(0, 4)))
 
 
+def _near_clutter(b: _Builder, points, rng, n: int) -> None:
+    """``n`` things standing beside the person, 0.1-0.45 m to a side of the shoulders and within
+    0.3 m of the chest's depth (a floor lamp, a plant, a shelf's side, a coat on a stand, a door
+    frame): depth edges next to the body at the body's own depth, as in a real room."""
+    f = points[0]
+    chest = f[_P["torso"]]
+    half_width = 0.5 * abs(f[_P["left_shoulder"], 0] - f[_P["right_shoulder"], 0]) + 0.1
+    for _ in range(n):
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        x = chest[0] + side * (half_width + rng.uniform(0.1, 0.45))
+        z = chest[2] + rng.uniform(-0.3, 0.3)
+        kind = rng.integers(0, 3)
+        if kind == 0:  # a floor lamp or a coat stand: a pole, a shade on top
+            top = rng.uniform(1.3, 1.8)
+            b.add(ROUND_CONE, _cone([x, 0.05, z], [x, top, z], 0.015, 0.015))
+            b.add(ROUND_CONE, _cone([x, top, z], [x, top + 0.2, z], rng.uniform(0.1, 0.18), 0.06))
+        elif kind == 1:  # a plant or a bin: a round body standing on the floor
+            r, top = rng.uniform(0.12, 0.25), rng.uniform(0.5, 1.2)
+            b.add(ROUND_CONE, _cone([x, r * 0.5, z], [x, top, z], r * 0.8, r))
+        else:  # a shelf's side, a cupboard, a door frame: a tall box
+            half = rng.uniform([0.02, 0.6, 0.15], [0.2, 1.0, 0.3])
+            b.add(BOX, _box([x + side * half[0], half[1], z], half, rng.uniform(-0.3, 0.3)))
+
+
 def _cut_height(points: np.ndarray, cut: str, rng) -> float:
     """The body height (world y, m) the image's lower edge passes through, at the first frame."""
     f = points[0]
@@ -354,9 +378,11 @@ def _cut_height(points: np.ndarray, cut: str, rng) -> float:
 
 
 def place_close_camera(points_world: np.ndarray, cut_y: float, distance: float, height: float, model,
-                       rng: np.random.Generator) -> CameraPose:  # fmt: skip
+                       rng: np.random.Generator, side: str | None = None) -> CameraPose:  # fmt: skip
     """A camera ``distance`` metres (horizontally) in front of the chest at ``height``, pitched so
-    the image's lower edge passes through the body at height ``cut_y``.
+    the image's lower edge passes through the body at height ``cut_y``; with ``side`` ("left",
+    "right": of the image) aimed beside the person, so that the chest sees 70-85 % of the way
+    from the image's centre to that side and the image's side edge cuts a shoulder and an arm.
 
     The distance then grows in 5 cm steps until the head stays in the image over the whole
     motion and every hand and elbow is beyond the sensor's near range (plus 8 cm), so the
@@ -369,7 +395,7 @@ def place_close_camera(points_world: np.ndarray, cut_y: float, distance: float, 
     k = model.intrinsics
     below = np.arctan((model.height - 1 - k.cy) / k.fy)  # the lower edge's angle under the axis
     above = np.arctan(k.cy / k.fy)
-    near_range = (KINECT_RANGE if model.name == "kinect" else TOF_RANGE)[0] + 0.08
+    near_range = (KINECT_RANGE if model.name == "kinect" else model.depth_range)[0] + 0.08
     chest = points_world[0, _P["torso"]]
     front_z = float(points_world[:, _P["torso"], 2].max()) + 0.1
     head_top = float(points_world[:, _P["head_top"], 1].max()) + 0.04
@@ -378,7 +404,11 @@ def place_close_camera(points_world: np.ndarray, cut_y: float, distance: float, 
     yaw = np.deg2rad(rng.uniform(-10.0, 10.0))
     roll = float(rng.uniform(-2.5, 2.5))
     aim_x = float(rng.uniform(-0.12, 0.12))
+    # (the person faces +z, the camera looks back at it: a camera moved to +x sees the person to the image's left)
+    off = 0.0 if side is None else (1.0 if side == "left" else -1.0) * rng.uniform(0.7, 0.85) * (k.cx / k.fx)
     for _ in range(60):
+        if side is not None:
+            aim_x = off * distance
         centre = np.array([chest[0] + aim_x + np.sin(yaw) * distance, height, chest[2] + np.cos(yaw) * distance])
         along = max(0.2, centre[2] - front_z)
         pitch = float(np.arctan2(height - cut_y, along) - below)  # down is positive
@@ -447,6 +477,8 @@ def make_close_sequence(
     distance_range: tuple[float, float] = (0.6, 1.6),
     fps: float = 30.0,
     progress: bool = False,
+    side: str | None = None,
+    near_clutter: int = 0,
 ) -> ArraySequence:
     """Render a close-range sequence with per-joint visibility.
 
@@ -457,11 +489,14 @@ def make_close_sequence(
     cut : where the image's lower edge cuts the body: one of :data:`CUTS`
     frames : int
     seed : int, seeds the subject, the motion's variation, the scene, the camera and the noise
-    sensor : "kinect" or "tof"
+    sensor : "kinect", "tof", "kinect-v2" (:func:`.sensors.make_sensor`)
     resolution : (width, height), or None for the sensor's native size
     distance_range : (min, max) metres: the camera's horizontal distance to the chest, chosen
         within it so that the body from the cut up to the head fills 55-95 % of the image's
         height, then grown if the head or a reaching hand would leave the sensor's view or range
+    side : None, "left" or "right": the image's side edge cuts the body there too
+        (:func:`place_close_camera`)
+    near_clutter : int, things standing beside the person at its depth (:func:`_near_clutter`)
 
     Returns
     -------
@@ -483,6 +518,8 @@ def make_close_sequence(
         raise InputError("--cut", f"unknown cut '{cut}', expected one of {', '.join(CUTS)}")
     if int(frames) < 1:
         raise InputError("--frames", f"{frames}, expected a positive number of frames")
+    if side not in (None, "left", "right"):
+        raise InputError("--side", f"{side!r}, expected left or right (or none)")
     model = make_sensor(sensor, resolution)
     rng = np.random.default_rng([seed, 26])
     subject = replace(Subject.random(rng), build=Build.random(rng))
@@ -505,12 +542,14 @@ def make_close_sequence(
     span = (model.height - 1 - k.cy) / k.fy + k.cy / k.fy  # image height per metre of distance
     extent = float(points[:, _P["head_top"], 1].max()) + 0.04 - cut_y
     distance = float(np.clip(extent / (rng.uniform(0.55, 0.95) * span) + 0.1, *distance_range))
-    pose = place_close_camera(points, cut_y, distance, height, model, rng)
+    pose = place_close_camera(points, cut_y, distance, height, model, rng, side)
     camera_z = float(pose.centre_world[2])
     if setting == "sofa":
         _sofa_scene(b, points, subject, rng, camera_z)
     elif setting == "standing":
         _standing_scene(b, points, rng, camera_z)
+    if near_clutter:
+        _near_clutter(b, points, np.random.default_rng([seed, 26, 1]), int(near_clutter))
     b.add(PLANE, _plane([0.0, 0.0, 1.0], back - rng.uniform(0.5, 2.0)))
     scene = b.scene()
     body_kinds, body_params = body_primitives(points, subject)
@@ -523,7 +562,7 @@ def make_close_sequence(
     mask_true = np.zeros((t_count, h, w), dtype=np.uint8)
     in_view = np.zeros((t_count, N_JOINTS), dtype=bool)
     visible = np.zeros((t_count, N_JOINTS), dtype=bool)
-    name = f"close_{setting}_{motion}_{cut}_s{seed}_{model.name}"
+    name = f"close_{setting}_{motion}_{cut}{'' if side is None else '_' + side}_s{seed}_{model.name}"
     for t in tqdm(range(t_count), desc=f"render {name}", disable=not progress, leave=False):
         shot = render_frame(kinds, params_cam[t], model, feet_cam[t], rng)
         depth_mm[t], mask[t], mask_true[t] = shot.depth_mm, shot.mask, shot.mask_true

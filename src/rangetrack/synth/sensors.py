@@ -14,6 +14,12 @@ ToF (SwissRanger SR4000-like)
     176 x 144, 43.6 deg horizontal field of view, Gaussian noise along the ray growing with the
     square of the distance (sigma = 2 mm + 1.5e-3 r^2 m), flying pixels: at a depth edge a
     pixel integrates light from both surfaces and reads a depth in between. No shadow.
+Kinect v2 (time of flight, ``kinect-v2``)
+    512 x 424, 70 x 60 deg field of view (the data sheet: 70.6 x 60; focal length 365.5 px, the factory calibration's
+    usual value), noise along the ray sigma = 1.2 mm + 0.4e-3 r^2 m (about 1.6 mm at 1 m and
+    5 mm at 3 m: Fankhauser et al. 2015 report 1.5-5 mm over 0.8-3 m), range 0.5-4.5 m (the
+    SDK's). At a depth edge the driver's filter drops most mixed pixels (half of the edge pixels
+    read 0) and a third of the rest read a depth in between (flying pixels). No shadow.
 RealSense D435 / D455 (active stereo, ``realsense``, ``realsense-d455``)
     The depth image is the left imager's; the right imager sits one baseline (50 mm D435, 95 mm
     D455) to the camera's +x. Disparity d = f b / z at the output resolution's focal length
@@ -73,6 +79,12 @@ TOF_HFOV_DEG = 43.6
 TOF_SIGMA = (2e-3, 1.5e-3)  # sigma = a + b r^2, metres
 TOF_RANGE = (0.3, 10.0)
 
+#: Kinect v2: image size, focal length (px), noise sigma = a + b r^2 (m), range (m).
+KINECT_V2_SIZE = (512, 424)
+KINECT_V2_FOCAL = 365.5
+KINECT_V2_SIGMA = (1.2e-3, 0.4e-3)
+KINECT_V2_RANGE = (0.5, 4.5)
+
 
 @dataclass(frozen=True)
 class SensorModel:
@@ -80,7 +92,7 @@ class SensorModel:
 
     Attributes
     ----------
-    name : "kinect", "tof" or "realsense"
+    name : "kinect", "tof", "kinect-v2" or "realsense"
     width, height : int, pixels
     intrinsics : Intrinsics
     edge_dropout : float, probability that a pixel behind a depth edge reads 0 (Kinect; less in
@@ -89,6 +101,10 @@ class SensorModel:
     flying_rate : float, probability that an edge pixel mixes both depths (ToF)
     baseline_m : float, RealSense: the right imager's offset along +x, metres
     model : str, RealSense: "d435" or "d455"
+    tof_sigma : (a, b), time of flight: noise sigma = a + b r^2 along the ray, metres
+    depth_range : (near, far), metres: what the sensor measures
+    tof_edge_dropout : float, time of flight: probability that an edge pixel reads 0 (the
+        driver's filter of mixed pixels; the rest may fly, ``flying_rate``)
     """
 
     name: str
@@ -100,6 +116,9 @@ class SensorModel:
     flying_rate: float = 0.8
     baseline_m: float = 0.0
     model: str = ""
+    tof_sigma: tuple = TOF_SIGMA
+    depth_range: tuple = TOF_RANGE
+    tof_edge_dropout: float = 0.0
 
     @property
     def has_shadow(self) -> bool:
@@ -135,6 +154,13 @@ def make_sensor(name: str = "kinect", resolution: tuple[int, int] | None = None)
             raise InputError("--resolution", f"{w}x{h} for tof, expected at least 16x12 such as 176x144")
         f = (w / 2) / np.tan(np.deg2rad(TOF_HFOV_DEG / 2))
         return SensorModel("tof", w, h, Intrinsics(f, f, (w - 1) / 2, (h - 1) / 2))
+    if name == "kinect-v2":
+        w, h = resolution or KINECT_V2_SIZE
+        if w < 16 or h < 12:
+            raise InputError("--resolution", f"{w}x{h} for kinect-v2, expected at least 16x12 such as 512x424")
+        f = KINECT_V2_FOCAL * w / KINECT_V2_SIZE[0]
+        return SensorModel("kinect-v2", w, h, Intrinsics(f, f, (w - 1) / 2, (h - 1) / 2), flying_rate=0.33,
+                           tof_sigma=KINECT_V2_SIGMA, depth_range=KINECT_V2_RANGE, tof_edge_dropout=0.5)  # fmt: skip
     if name in ("realsense", "realsense-d435", "realsense-d455"):
         model = "d455" if name.endswith("d455") else "d435"
         w, h = resolution or (848, 480)
@@ -145,7 +171,7 @@ def make_sensor(name: str = "kinect", resolution: tuple[int, int] | None = None)
         f = float(f * (w / REALSENSE_NATIVE[0] if w > 1.6 * h else h / REALSENSE_NATIVE[1]))
         return SensorModel("realsense", w, h, Intrinsics(f, f, (w - 1) / 2, (h - 1) / 2), speckle_rate=2e-4,
                            baseline_m=REALSENSE_BASELINE[model], model=model)  # fmt: skip
-    raise InputError("--sensor", f"unknown sensor '{name}', expected kinect, tof, realsense or realsense-d455")
+    raise InputError("--sensor", f"unknown sensor '{name}', expected kinect, tof, kinect-v2, realsense or realsense-d455")
 
 
 def kinect_sigma(z_m: np.ndarray) -> np.ndarray:
@@ -159,9 +185,9 @@ def kinect_step(z_m: np.ndarray) -> np.ndarray:
     return z * z / (KINECT_SUBPIXEL * KINECT_FOCAL_NATIVE * KINECT_BASELINE)
 
 
-def tof_sigma(r_m: np.ndarray) -> np.ndarray:
-    """ToF noise along the ray, sigma in metres at range ``r_m``."""
-    return TOF_SIGMA[0] + TOF_SIGMA[1] * np.asarray(r_m, dtype=np.float64) ** 2
+def tof_sigma(r_m: np.ndarray, sigma: tuple = TOF_SIGMA) -> np.ndarray:
+    """ToF noise along the ray, sigma = a + b r^2 in metres at range ``r_m`` (``sigma`` (a, b))."""
+    return sigma[0] + sigma[1] * np.asarray(r_m, dtype=np.float64) ** 2
 
 
 def _to_mm(z_m: np.ndarray, valid: np.ndarray) -> np.ndarray:
@@ -327,18 +353,27 @@ def tof_measure(z_true: np.ndarray, sensor: SensorModel, rng: np.random.Generato
     v, u = np.mgrid[0:h, 0:w]
     ray_z = 1.0 / np.sqrt(((u - k.cx) / k.fx) ** 2 + ((v - k.cy) / k.fy) ** 2 + 1.0)  # z per unit of range
     finite = np.isfinite(z_true)
-    z = np.where(finite, z_true, TOF_RANGE[1] * 2)
+    near, far = sensor.depth_range
+    z = np.where(finite, z_true, far * 2)
     z_near = cv2.erode(z, np.ones((3, 3), np.uint8))
     z_far = cv2.dilate(z, np.ones((3, 3), np.uint8))
     side = np.empty(z.shape, dtype=np.int8)
     _kernels.edge_sides(np.ascontiguousarray(z), 0.1, 0.0, side)
-    flying = (side != 0) & (rng.random(z.shape, dtype=np.float32) < sensor.flying_rate)
+    edge = side != 0
+    if sensor.tof_edge_dropout > 0.0:
+        dropped = edge & (rng.random(z.shape, dtype=np.float32) < sensor.tof_edge_dropout)
+        edge &= ~dropped
+    else:
+        dropped = None
+    flying = edge & (rng.random(z.shape, dtype=np.float32) < sensor.flying_rate)
     mix = rng.random(z.shape)
     z = np.where(flying, mix * z_near + (1 - mix) * z_far, z)
     r = z / ray_z
-    r_noisy = r + rng.normal(size=z.shape) * tof_sigma(r)
+    r_noisy = r + rng.normal(size=z.shape) * tof_sigma(r, sensor.tof_sigma)
     z_noisy = r_noisy * ray_z
-    valid = finite & (r >= TOF_RANGE[0]) & (r <= TOF_RANGE[1]) & (z_noisy > 0)
+    valid = finite & (r >= near) & (r <= far) & (z_noisy > 0)
+    if dropped is not None:
+        valid &= ~dropped
     return _to_mm(z_noisy, valid)
 
 
