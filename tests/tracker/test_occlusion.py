@@ -40,3 +40,88 @@ def test_a_floor_under_the_feet_or_a_hand_on_a_table_does_not():
     mask[30:240] = mask[30:240] | (np.arange(320) >= 110) & (np.arange(320) < 210)  # cut by the image's edge
     depth[mask] = 1500
     assert front_occluder(depth, mask, K.fx) is None
+
+
+def _pose_cut_at_the_waist():
+    """A model pose (17, 3) of a person 1.2 m away, the knees and feet below the image."""
+    from rangetrack.body.model import JI  # noqa: PLC0415
+
+    x = np.zeros((17, 3))
+    x[:, 2] = 1.2
+    for name, (px, py) in {"head": (0, -0.45), "neck": (0, -0.3), "torso": (0, -0.1),
+                           "left_shoulder": (0.18, -0.28), "right_shoulder": (-0.18, -0.28),
+                           "left_elbow": (0.22, 0.0), "right_elbow": (-0.22, 0.0),
+                           "left_hand": (0.2, 0.2), "right_hand": (-0.2, 0.2),
+                           "left_hip": (0.1, 0.2), "right_hip": (-0.1, 0.2),
+                           "left_knee": (0.1, 0.62), "right_knee": (-0.1, 0.62),
+                           "left_foot": (0.1, 1.0), "right_foot": (-0.1, 1.0),
+                           "left_toe": (0.1, 1.05), "right_toe": (-0.1, 1.05)}.items():  # fmt: skip
+        x[JI[name], :2] = px, py
+    return x, JI
+
+
+def test_a_knee_beyond_the_edge_the_body_reaches_is_hidden():
+    from rangetrack.tracker.occlusion import LEG_CHAINS, HiddenLimbs  # noqa: PLC0415
+
+    x, JI = _pose_cut_at_the_waist()
+    inside = np.zeros((240, 320), np.uint8)
+    inside[30:, 110:210] = 1  # the foreground reaches the image's lower edge
+    legs = HiddenLimbs(K, LEG_CHAINS)
+    # the hips in view, both knees beyond the lower edge (chains: hips, then knees)
+    assert legs.hidden(x, inside, None) == [False, False, True, True]
+    # the hips 0.22 m above the edge: the thighs are seen (a walker's knees leaving the image), not blind
+    assert legs.blind_legs(x, inside, None) == [False, False]
+    x[JI["left_hip"], 1] = x[JI["right_hip"], 1] = 0.4  # the hips 10 cm above the edge: cut off at the hips
+    assert legs.blind_legs(x, inside, None) == [True, True]
+    inside[200:] = 0  # the person's foreground ends above the edge (stepped back): nothing beyond it
+    assert legs.hidden(x, inside, None) == [False] * 4 and legs.blind_legs(x, inside, None) == [False, False]
+    # a knee inside the image: hidden only behind a surface in front (a desk)
+    x[JI["left_knee"]] = (0.1, 0.3, 1.0)
+    occluder = np.zeros((240, 320), np.uint8)
+    assert legs.hidden(x, inside, occluder)[2] is False
+    occluder[150:, :] = 1
+    assert legs.hidden(x, inside, occluder)[2] is True
+
+
+def test_a_blind_capsule_takes_no_points_and_pushes_nothing():
+    from rangetrack.body import default_body_model  # noqa: PLC0415
+    from rangetrack.tracker import _kernels as Kn  # noqa: PLC0415
+    from rangetrack.tracker.occlusion import blinded  # noqa: PLC0415
+
+    body = default_body_model()
+    x = body.ref_joints.copy()
+    x[:, 2] += 2.0
+    a, b = body.endpoints(x)
+    thigh = body.cap_names.index("left_thigh")
+    pts = np.ascontiguousarray(0.5 * (a[thigh] + b[thigh]) + np.array([[0.0, 0.0, -0.075], [0.0, 0.02, -0.07]]))
+    n = len(pts)
+    cap, t, sdf = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    radii = body.cap_r.copy()
+    Kn.correspond(pts, a, b, radii, 0.1, 0.0, cap, t, sdf)
+    assert (cap == thigh).all()  # points on the thigh's surface are the thigh's
+    blind = blinded(radii, np.array([thigh]))
+    assert blind[thigh] < 0 and (np.delete(blind, thigh) == np.delete(radii, thigh)).all()
+    Kn.correspond(pts, a, b, blind, 1.0, 0.0, cap, t, sdf)
+    assert (cap != thigh).all()  # blind: the nearest other capsule takes them (or none)
+
+
+def test_upper_body_mode_and_hidden_legs_keep_the_knees_out_of_view():
+    from rangetrack.synth.closerange import make_close_sequence  # noqa: PLC0415
+    from rangetrack.joints import JOINT_INDEX, JOINT_INFERRED  # noqa: PLC0415
+    from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
+
+    seq = make_close_sequence("desk_work", "desk", "waist", frames=25, seed=11, resolution=(160, 120))
+    knees = [JOINT_INDEX["left_knee"], JOINT_INDEX["right_knee"]]
+    assert not seq.extras["joint_in_view"][:, knees].any()
+    k = seq.intrinsics
+    for changes in ({}, {"upper_body": True}):
+        track = track_sequence(seq, TrackerConfig.preset("full").with_(**changes))
+        j = track.joints[:, knees]
+        v = k.fy * j[..., 1] / j[..., 2] + k.cy
+        u = k.fx * j[..., 0] / j[..., 2] + k.cx
+        inside = (u >= 0) & (u < seq.width) & (v >= 0) & (v < seq.height)
+        assert inside.mean() < 0.2, changes  # the knees stay beyond the image's edge (or nearly)
+        if changes:
+            legs = knees + [JOINT_INDEX["left_foot"], JOINT_INDEX["right_foot"]]
+            assert (track.joint_state[:, legs] == JOINT_INFERRED).all()
+            assert (track.joint_confidence[:, legs] == 0).all()

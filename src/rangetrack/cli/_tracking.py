@@ -37,9 +37,18 @@ def add_tracker_arguments(p) -> None:
                    help="estimate the person's bone lengths while tracking and hold the links to them (default off: "
                         "it made two tune sequences worse, docs/tracker.md); --no-shape-adaptation: the prototype body "
                         "times h")
+    add_upper_body_argument(p)
     p.add_argument("--acquisition-rounds", type=rounds_arg, default=0, metavar="N",
                    help="rounds of the jump library when the person is (re-)acquired (default 0; 2 finds people "
                         "caught mid-motion better, at about 27 ms per acquisition: see docs/tracker.md)")
+
+
+def add_upper_body_argument(p) -> None:
+    """``--upper-body``: the seated mode (``TrackerConfig.upper_body``)."""
+    p.add_argument("--upper-body", action="store_true",
+                   help="the legs are never seen (a desk, a sofa, a camera at chest height): acquire the person as "
+                        "cut off, fit no leg to the depth, mark knees and feet inferred, like the Kinect SDK's seated "
+                        "mode (default: automatic, docs/tracker.md)")
 
 
 def rounds_arg(text: str) -> int:
@@ -69,6 +78,8 @@ def config_from_args(args) -> TrackerConfig:
         changes["acquisition_rounds"] = args.acquisition_rounds
     if getattr(args, "shape_adaptation", None) is not None:
         changes["shape_adaptation"] = args.shape_adaptation
+    if getattr(args, "upper_body", False):
+        changes["upper_body"] = True
     return cfg.with_(**changes) if changes else cfg
 
 
@@ -87,7 +98,8 @@ def variant_label(args) -> str:
     if shape is False and TrackerConfig.shape_adaptation:
         off.append("shape-adaptation")
     label = "-no-".join([args.variant] + off) if off else args.variant
-    return label + "-shape-adaptation" if shape and not TrackerConfig.shape_adaptation else label
+    label = label + "-shape-adaptation" if shape and not TrackerConfig.shape_adaptation else label
+    return label + "-upper-body" if getattr(args, "upper_body", False) else label
 
 
 def people_arg(text: str) -> int | None:

@@ -26,7 +26,7 @@ from ..tracker.config import PRESETS
 from ._common import add_output, declare_io, frames_arg, track_summary
 from ._help import examples
 from ._smoothing import add_smoothing_args, smoothing_from_args
-from ._tracking import people_arg, rounds_arg
+from ._tracking import add_upper_body_argument, people_arg, rounds_arg
 
 #: the formats written frame by frame (the CSV with its per-joint state columns, as ``track`` writes
 #: a track with states)
@@ -52,6 +52,7 @@ def register(sub) -> None:
     p.add_argument("--acquisition-rounds", type=rounds_arg, default=LIVE_ACQUISITION_ROUNDS, metavar="N",
                    help=f"rounds of the jump library when a person is (re-)acquired (default {LIVE_ACQUISITION_ROUNDS}: "
                         "people walk in and out of a live view; 0 as in rangetrack track)")
+    add_upper_body_argument(p)
     p.add_argument("--people", type=people_arg, default=1, metavar="N|auto",
                    help="track up to N people at once, each with a stable id (auto: any number); default 1. The "
                         "multi-person track is written when the capture ends, whatever the format")
@@ -90,10 +91,11 @@ def _default_segmenter(intrinsics, shape):
     return Segmenter(intrinsics, shape)
 
 
-def _default_tracker(variant, intrinsics, acquisition_rounds: int = 0):
+def _default_tracker(variant, intrinsics, acquisition_rounds: int = 0, upper_body: bool = False):
     from ..tracker import Tracker, TrackerConfig  # noqa: PLC0415 - loads numba kernels
 
-    return Tracker(TrackerConfig.preset(variant).with_(acquisition_rounds=acquisition_rounds), intrinsics)
+    return Tracker(TrackerConfig.preset(variant).with_(acquisition_rounds=acquisition_rounds, upper_body=upper_body),
+                   intrinsics)
 
 
 def _output_extension(output: str | None) -> str | None:
@@ -165,7 +167,7 @@ def run_live(camera, output: str | None = None, variant: str = "full", max_frame
 
 def run_live_people(camera, output: str | None, variant: str, max_frames: int | None, max_people: int | None,
                     acquisition_rounds: int = LIVE_ACQUISITION_ROUNDS, log=sys.stderr,
-                    smoothing: Smoothing | None = None) -> int:
+                    smoothing: Smoothing | None = None, upper_body: bool = False) -> int:
     """:func:`run_live` for several people (:class:`~rangetrack.tracker.multi.MultiTracker`,
     segmented from the depth); the track is written at the end (filtered per person by
     ``smoothing``). Returns the frames tracked."""
@@ -173,7 +175,7 @@ def run_live_people(camera, output: str | None, variant: str, max_frames: int | 
     from ..tracker.multi import MultiTracker  # noqa: PLC0415
 
     _output_extension(output)  # an unknown format is refused before capturing; the track is written at the end
-    cfg = TrackerConfig.preset(variant).with_(acquisition_rounds=acquisition_rounds)
+    cfg = TrackerConfig.preset(variant).with_(acquisition_rounds=acquisition_rounds, upper_body=upper_body)
     mt = MultiTracker(cfg, camera.intrinsics, (camera.height, camera.width), getattr(camera, "fps", 30.0) or 30.0,
                       max_people)
     n, t_start, t_report = 0, time.perf_counter(), time.perf_counter()
@@ -206,10 +208,11 @@ def run(args) -> int:
     if args.people != 1:
         with open_camera(args.camera) as camera:
             run_live_people(camera, args.output, args.variant, args.frames, args.people, args.acquisition_rounds,
-                            smoothing=smoothing)
+                            smoothing=smoothing, upper_body=args.upper_body)
         return 0
     with open_camera(args.camera) as camera:
         run_live(camera, args.output, args.variant, args.frames,
-                 make_tracker=functools.partial(_default_tracker, acquisition_rounds=args.acquisition_rounds),
+                 make_tracker=functools.partial(_default_tracker, acquisition_rounds=args.acquisition_rounds,
+                                                upper_body=args.upper_body),
                  smoothing=smoothing)
     return 0

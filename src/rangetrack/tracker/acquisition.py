@@ -19,7 +19,7 @@ from .config import AcquisitionConstants, DetectorConstants, TrackerConfig
 from .optimiser import FrameFit
 from .placement import Placer
 from .proposals import N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, limb_starts
-from .scale import silhouette_scales
+from .scale import acquisition_scales
 from .search import JumpPriors, feasible
 
 
@@ -64,11 +64,11 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
     # candidate scale; keep the best (a feasible pose, i.e. one with an untwisted trunk, before
     # any other)
     best_x, best_g, best_m, best_h, best_ok = None, -np.inf, 0, 1.0, False
-    scales0 = silhouette_scales(fd, placer.stats(fd), placer.intrinsics.fy, body.height, c.scale,
-                                a.truncated_scale_factors, cut, a.truncated_below)
+    scales0, cut_off = acquisition_scales(fd, placer.stats(fd), placer.intrinsics.fy, body.height, c.scale,
+                                          a.truncated_scale_factors, cut, a.truncated_below, a.truncated_scales)
     placements = ((True, 0.0, 0.0, False), (True, -0.08, 0.0, False), (True, 0.08, 0.0, False),
                   (False, 0.0, 0.0, False))
-    if len(scales0) > 1:
+    if cut_off:
         # cut off: near the camera, which may look down or up at the person, who may be seated
         placements += tuple((True, 0.0, p, False) for p in a.truncated_pitches_deg)
         placements += tuple((True, 0.0, p, True) for p in a.truncated_seated_pitches_deg)
@@ -84,7 +84,7 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
         targets = detection_targets(det)
         scales = scales0
         # the silhouette's height measures h only for an upright person seen whole
-        h_det = scale_from_joints(body, targets) if len(scales) > 1 or a.detector_scale else None
+        h_det = scale_from_joints(body, targets) if cut_off or a.detector_scale else None
         if h_det is not None:
             # a person cut off by the image's edge (several scales: the silhouette's height is a
             # lower bound) may be larger still, and one bending, sitting or lying is not as tall

@@ -148,6 +148,16 @@ class AcquisitionConstants:
     (``tests/tracker/test_detector_acquisition.py``'s crop) were acquired at h = 0.68 with the
     legs folded up into the trunk (upper body 0.22-0.33 of joints within 10 cm after 20
     frames); with 1.6, 2.0 and 2.4 at h = 1.0-1.2, the legs below the image (0.67-1.0)."""
+    truncated_scales: tuple | None = None
+    """When set: a cut-off person's candidate scales h (absolute; each at least the silhouette's
+    height, a lower bound), instead of ``truncated_scale_factors`` times that height (None).  A
+    person seen from the waist or the chest up fits a small body with its legs folded away about
+    as well as the true one; among 0.9, 1.0, 1.1 the objective mostly picks the nearest to the
+    truth.  Close split ((0.9, 1.0, 1.1) against None; docs/tracker.md, issue 26): the track's
+    median relative error of h 0.114 -> 0.041 on tune, 0.111 -> 0.047 on test, but upper body
+    within 10 cm 0.832 -> 0.823 on tune (0.671 -> 0.675 test), and with ``blind_hidden_legs`` (a
+    hidden knee's leg blind) 0.821 -> 0.827, visible joints tracked 0.950 -> 0.905: the figures
+    do not follow the scale, so off."""
     min_confidence: float = 0.0
     """At (re-)acquisition, the whole body is fitted (at each candidate scale) to the detections at
     least ``detector.min_confidence`` confident and, as another start, to those at least this
@@ -561,6 +571,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "truncated_below": ("acquisition", "truncated_below"),
     "truncated_pitches_deg": ("acquisition", "truncated_pitches_deg"),
     "truncated_seated_pitches_deg": ("acquisition", "truncated_seated_pitches_deg"),
+    "truncated_scales": ("acquisition", "truncated_scales"),
     "reset_orientations": ("proposals", "reset_orientations"),
     "unexplained_distance": ("proposals", "unexplained_distance"),
     "unexplained_link": ("proposals", "unexplained_link"),
@@ -628,6 +639,31 @@ class TrackerConfig:
     no evidence of free space for the silhouette constraint.  A frame whose outline is not cut
     so is tracked as without it.  Close tune: upper body 0.746 -> 0.765, knees out of view
     placed out 0.815 -> 0.853."""
+    blind_hidden_legs: bool = True
+    """While tracking, the capsules of a leg whose knee (foot) in the last pose is hidden in the
+    frame (beyond the image's edge where the person's foreground reaches it, or on a surface in
+    front with ``front_occlusion``: :class:`rangetrack.tracker.occlusion.HiddenLimbs`) see no data
+    (:func:`rangetrack.tracker.occlusion.blinded`): the hidden leg is held by the motion prior,
+    the links and the silhouette, and the visible body's points go to the visible body.  A leg
+    whose knee alone is hidden is blind only while its hip is within 0.15 m of the image's lower
+    edge (``OcclusionSettings.hip_near_edge_m``): a walker's knees leave the image with the thighs
+    in view.  Close split, tune (test): upper body within 10 cm 0.832 -> 0.822 (0.671 -> 0.680),
+    knees out of view placed out 0.851 -> 0.907 (0.676 -> 0.674), joints out of view marked
+    inferred 0.926 -> 0.935 (0.762 -> 0.772), visible ones tracked 0.937 -> 0.945 (0.908 ->
+    0.902); the whole-body test split 0.859 / 0.877 (mean / pooled) unchanged.  Any hidden knee
+    blinding its leg: close tune 0.821, test 0.729 (``sofa_stretch_hips`` 0.38 -> 0.85), but the
+    whole-body test 0.850 / 0.867 (``cmu_131_02`` 0.876 -> 0.801)."""
+    upper_body: bool = False
+    """The upper-body (seated) mode, for a user who knows the legs are never seen (a desk, a sofa,
+    a camera on a robot at chest height), like the Kinect SDK's seated mode: the person is always
+    acquired as cut off (``acquisition.truncated_*``), both legs' capsules see no data on any
+    frame (as ``blind_hidden_legs`` does for a hidden leg) and the knees and feet are always marked
+    inferred, confidence 0.  Off: the automatic behaviour, which needs no flag.  Close split, tune
+    (test), against the automatic: upper body within 10 cm 0.822 -> 0.828 (0.680 -> 0.774),
+    reaching hands 0.675 -> 0.733 (0.488 -> 0.516), joints out of view marked inferred 0.935 ->
+    0.956 (0.772 -> 0.883), visible ones tracked 0.945 -> 0.933 (0.902 -> 0.898), knees out of
+    view placed out 0.907 -> 0.997 (0.674 -> 0.894); the varied close-range set's tune part
+    (Kinect v2, side cuts, clutter; ``benchmarks/make_close_varied.py``) 0.569 -> 0.629."""
     jumps: bool = True
     """Jump proposals: evaluate one partial pose from the library each frame besides m = 0."""
     self_collision: bool = True

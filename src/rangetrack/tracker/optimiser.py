@@ -105,7 +105,7 @@ class Optimiser:
         z_rad = max(1, int(round(o.zsurface_window * fd.inside.shape[1] / 320.0)))
         k = self.intrinsics
         target, eps, radii = geometry
-        coll = radii * o.collision_radius_factor
+        coll = np.maximum(radii, 0.0) * o.collision_radius_factor  # (a blind capsule's centre line: .occlusion.blinded)
         x = np.array(x0, dtype=np.float64)
         xp = np.ascontiguousarray(x_prior, dtype=np.float64)
         if timings is None:

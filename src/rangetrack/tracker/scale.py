@@ -11,13 +11,33 @@ from .preprocess import FrameData
 
 
 def silhouette_scales(fd: FrameData, stats: FrameStats, fy: float, body_height: float, sc: ScaleConstants,
-                      truncated_factors: tuple, cut: bool = False, truncated_below: float | None = None) -> list[float]:
-    """Candidates for h: the silhouette's metric height over the reference body's
-    ``body_height`` (metres; ``fy`` the focal length in pixels); when the silhouette touches the
-    image's top or bottom edge, or ``cut`` (its outline ends on something nearer: a desk), or it
-    is shorter than ``truncated_below`` (a person seated behind a table), the person is cut off
-    and that height is only a lower bound, so ``truncated_factors`` times it are candidates too
-    (the objective decides).  Within ``sc.min`` .. ``sc.max``, sorted."""
+                      truncated_factors: tuple, cut: bool = False, truncated_below: float | None = None,
+                      truncated_scales: tuple | None = None) -> list[float]:
+    """Candidates for h (:func:`acquisition_scales`'s, without whether the person is cut off)."""
+    return acquisition_scales(fd, stats, fy, body_height, sc, truncated_factors, cut, truncated_below,
+                              truncated_scales)[0]
+
+
+def acquisition_scales(fd: FrameData, stats: FrameStats, fy: float, body_height: float, sc: ScaleConstants,
+                       truncated_factors: tuple, cut: bool = False, truncated_below: float | None = None,
+                       truncated_scales: tuple | None = None) -> tuple[list[float], bool]:
+    """Candidates for h, and whether the person is cut off.
+
+    h is the silhouette's metric height over the reference body's ``body_height`` (metres;
+    ``fy`` the focal length in pixels); when the silhouette touches the image's top or bottom
+    edge, or ``cut`` (its outline ends on something nearer: a desk), or it is shorter than
+    ``truncated_below`` (a person seated behind a table), the person is cut off and that height
+    is only a lower bound, so ``truncated_factors`` times it are candidates too (the objective
+    decides).  With ``truncated_scales`` (absolute values of h), a cut-off person's candidates
+    are these instead, each raised to that lower bound: the visible part fits a small body with
+    its hidden legs folded up about as well as the true one, so the silhouette's multiples leave
+    h to chance.  Within ``sc.min`` .. ``sc.max``, sorted.
+
+    Returns
+    -------
+    scales : list of float
+    cut_off : bool
+    """
     z = stats.median_z
     top, bottom = stats.rows
     height_m = (bottom - top + 1) * z / fy
@@ -25,8 +45,10 @@ def silhouette_scales(fd: FrameData, stats: FrameStats, fy: float, body_height: 
     r0, r1 = fd.rows
     short = truncated_below is not None and h < truncated_below
     if r0 > 1 and r1 < fd.inside.shape[0] - 2 and not cut and not short:
-        return [h]
-    return sorted({float(np.clip(h * f, sc.min, sc.max)) for f in truncated_factors} | {h})
+        return [h], False
+    if truncated_scales is not None:
+        return sorted({float(np.clip(max(s, h), sc.min, sc.max)) for s in truncated_scales}), True
+    return sorted({float(np.clip(h * f, sc.min, sc.max)) for f in truncated_factors} | {h}), True
 
 
 class ScaleLinks:

@@ -24,14 +24,14 @@ from ..camera import Intrinsics
 from ..detector import Detector, DetectorModel, load_model
 from ..errors import InputError
 from ..io import Sequence, Track
-from ..joints import N_JOINTS
+from ..joints import JOINT_INDEX, JOINT_INFERRED, N_JOINTS
 from .acquisition import Acquired, acquire
 from .config import TrackerConfig
 from .describe import describe_pose, describe_tracker
 from .inputs import checked_frame, frame_inputs
 from .optimiser import FrameFit, Optimiser
 from .joint_state import JointStates
-from .occlusion import FrontOcclusion
+from .occlusion import LEG_CAPSULES, LEG_CHAINS, FrontOcclusion, HiddenLimbs, blinded
 from .placement import Placer
 from .preprocess import FrameData, preprocess
 from .proposals import N_PROPOSALS, Limbs, ProposalContext, ProposalState
@@ -123,6 +123,12 @@ class Tracker:
         self._joint_states = JointStates()
         self._front = FrontOcclusion()
         self._cut_in_front = False  # the frame's lower outline ends on something nearer (config.front_occlusion)
+        self._blind_legs = HiddenLimbs(self.intrinsics, LEG_CHAINS) if config.blind_hidden_legs else None
+        names = list(self.body.cap_names)
+        self._leg_capsules = [[names.index(n) for n in caps] for caps in LEG_CAPSULES]
+        # config.upper_body: both legs' capsules blind on every frame, their joints inferred
+        self._legs_always_blind = np.array(sorted({c for cs in self._leg_capsules for c in cs}))
+        self._leg_joints = np.array([JOINT_INDEX[f"{s}_{p}"] for s in ("left", "right") for p in ("knee", "foot")])
         self.reset()
         if shape is not None:
             self._shape.load(shape)
@@ -213,7 +219,7 @@ class Tracker:
             self._lost = False
             self._proposals.restart()
         else:
-            fit = FrameFit(self._optimiser, fd, self._shape.geometry, stage)
+            fit = FrameFit(self._optimiser, fd, self._tracking_geometry(fd, occluder), stage)
             x, g, m = self._searcher.search(fit, self._x, self._scale, self._context(fit, detections, own), timings)
         self._x = x
         self._proposals.after_frame(c, x, m)
@@ -224,16 +230,44 @@ class Tracker:
         if acquiring:
             self._joint_states.reset()
         state, confidence = self._joint_states.update(x, self._scale, fd.inside, fd.depth_mm, self.intrinsics)
+        if c.upper_body:  # (the legs are never seen: predicted, whatever the depth near them)
+            state[self._leg_joints] = JOINT_INFERRED
+            confidence[self._leg_joints] = 0.0
         return Pose(x[:N_JOINTS].copy(), x.copy(), self._scale, m, float(g), False, timings, state, confidence)
+
+    def _tracking_geometry(self, fd: FrameData, occluder: np.ndarray | None):
+        """The body's geometry (scale -> :class:`.optimiser.Geometry`) for tracking the frame: the
+        shape stage's, with ``blind_hidden_legs`` the capsules of a leg whose knee (foot) of the
+        last pose is hidden in this frame made blind (:func:`.occlusion.blinded`): they take no
+        points, so the hidden leg is held by the motion prior and the links, not pulled into the
+        visible body."""
+        geometry = self._shape.geometry
+        if self.config.upper_body:
+            return _blind_geometry(geometry, self._legs_always_blind)
+        if self._blind_legs is None:
+            return geometry
+        return self._blinded_for(geometry, self._x, fd, occluder)
+
+    def _blinded_for(self, geometry, x: np.ndarray, fd: FrameData, occluder: np.ndarray | None):
+        """``geometry`` with the capsules of the legs of ``x`` hidden in the frame blind."""
+        blind = self._blind_legs.blind_legs(x, fd.inside, occluder)
+        caps = sorted({c for b, cs in zip(blind, self._leg_capsules) if b for c in cs})
+        if not caps:
+            return geometry
+        return _blind_geometry(geometry, np.array(caps))
 
     def _acquire(self, fd: FrameData, own: np.ndarray | None, stage: dict | None) -> Acquired:
         """:func:`.acquisition.acquire` on the frame with the shape stage's geometry (with a known
         shape, the prototype's too: :meth:`.shape.ShapeStage.acquire`)."""
 
+        c = self.config
+
         def with_geometry(geometry) -> Acquired:
+            if c.upper_body:
+                geometry = _blind_geometry(geometry, self._legs_always_blind)
             fit = FrameFit(self._optimiser, fd, geometry, stage)
-            return acquire(fit, self.config, self.body, self._placer, own, self._searcher.priors, self._limbs,
-                           self._cut_in_front)
+            return acquire(fit, c, self.body, self._placer, own, self._searcher.priors, self._limbs,
+                           self._cut_in_front or c.upper_body)
 
         return self._shape.acquire(with_geometry, len(fd.points))
 
@@ -267,6 +301,20 @@ class Tracker:
         return ProposalContext(self.config, self.body, fit, scale, self._frame, priors.log_p0, priors.log_pm,
                                lambda orientation: self._placer.reset_on(fit.fd, scale, orientation), self._limbs,
                                detections, own, self._proposals)
+
+
+def _blind_geometry(geometry, capsules: np.ndarray):
+    """``geometry`` (scale -> Geometry) with ``capsules`` blind (:func:`.occlusion.blinded`),
+    each scale's made once."""
+    made: dict = {}
+
+    def blind(scale: float):
+        if scale not in made:
+            base = geometry(scale)
+            made[scale] = base._replace(radii=blinded(base.radii, capsules))
+        return made[scale]
+
+    return blind
 
 
 def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray, mask: np.ndarray) -> None:
