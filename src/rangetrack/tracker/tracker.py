@@ -219,7 +219,9 @@ class Tracker:
             self._lost = False
             self._proposals.restart()
         else:
-            fit = FrameFit(self._optimiser, fd, self._tracking_geometry(fd, occluder), stage)
+            # (another person in front, the caller's occluder, hides a leg for a moment: it stays fitted)
+            hides = occluder if self._cut_in_front else None
+            fit = FrameFit(self._optimiser, fd, self._tracking_geometry(fd, hides), stage)
             x, g, m = self._searcher.search(fit, self._x, self._scale, self._context(fit, detections, own), timings)
         self._x = x
         self._proposals.after_frame(c, x, m)
@@ -237,10 +239,11 @@ class Tracker:
 
     def _tracking_geometry(self, fd: FrameData, occluder: np.ndarray | None):
         """The body's geometry (scale -> :class:`.optimiser.Geometry`) for tracking the frame: the
-        shape stage's, with ``blind_hidden_legs`` the capsules of a leg whose knee (foot) of the
-        last pose is hidden in this frame made blind (:func:`.occlusion.blinded`): they take no
-        points, so the hidden leg is held by the motion prior and the links, not pulled into the
-        visible body."""
+        shape stage's, with ``blind_hidden_legs`` the capsules of a leg of the last pose that is
+        hidden in this frame (beyond the image's edge, or on ``occluder``, the surfaces in front
+        of :mod:`.occlusion`; :meth:`.occlusion.HiddenLimbs.blind_legs`) made blind
+        (:func:`.occlusion.blinded`): they take no points, so the hidden leg is held by the motion
+        prior and the links, not pulled into the visible body."""
         geometry = self._shape.geometry
         if self.config.upper_body:
             return _blind_geometry(geometry, self._legs_always_blind)
