@@ -125,6 +125,9 @@ def test_live_acquires_with_the_acquisition_rounds_by_default():
     intr = Intrinsics(288.0, 288.0, 159.5, 119.5)
     assert cmd_live._default_tracker("full", intr, 2).config.acquisition_rounds == 2
     assert cmd_live._default_tracker("full", intr).config.acquisition_rounds == 0
+    assert p.parse_args(["--camera", "realsense", "--upper-body"]).upper_body
+    assert not p.parse_args(["--camera", "realsense"]).upper_body
+    assert cmd_live._default_tracker("full", intr, 0, upper_body=True).config.upper_body
 
 
 def test_live_smoothing_streamed_is_the_track_smoothed_at_the_end(tmp_path):
