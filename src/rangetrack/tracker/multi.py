@@ -17,6 +17,8 @@ from ..segmentation.people import PeopleSegmenter
 from .config import TrackerConfig
 from .identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
                        silhouette_width_m)
+from .optimiser import FrameFit, Optimiser
+from .preprocess import preprocess
 from .tracker import Tracker
 
 #: Another person's pixel occludes this one when nearer than this person's torso by this (metres).
@@ -39,6 +41,11 @@ FULL_PX_DECAY = 0.995
 RELIABLE_FRACTION = 0.6
 #: The predicted joints' box, grown by this (metres), where the one in front must cover them.
 BOX_MARGIN_M = 0.25
+#: A person partly hidden when acquired (someone nearer) whose visible part has grown to this
+#: many times the pixels it was acquired from (or last tried at) is tried afresh: a fresh
+#: acquisition on the frame, kept only when it explains the frame's points better than the
+#: carried track (:meth:`MultiTracker._reacquired`).
+REACQUIRE_GROWTH = 1.5
 
 
 @dataclass(frozen=True)
@@ -90,6 +97,7 @@ class _Person:
         self.inverted = 0  # frames in a row whose fit was refused as upside down
         self.full_px = 0.0  # the most pixels in sight lately (FULL_PX_DECAY)
         self.prior: _Person | None = None  # found again by position: who it was taken for (MultiTracker._found_again)
+        self.trial_px = 0.0  # pixels at the last (re-)acquisition or re-acquisition trial; 0: not partly hidden then
 
 
 class MultiTracker:
@@ -129,6 +137,8 @@ class MultiTracker:
         self._given: dict[int, _Person] = {}  # the people of given per-person masks, by id
         self._single_segmenter = None  # (max_people 1 without a mask: the single-person segmenter)
         self._single_last: np.ndarray | None = None
+        self._judge: Optimiser | None = None  # scores re-acquisition trials (_reacquired)
+        self._reacquisitions = 0  # re-acquisition trials kept
         # per frame: (person, joints, scale, proposal, objective, lost, model joints, joint state, confidence)
         self.records: list[list[tuple]] = []
 
@@ -273,6 +283,12 @@ class MultiTracker:
                     self._carry(p, records)
                     continue
                 p.inverted = 0
+                if not pose.lost and acquiring:
+                    # acquired with someone nearer: maybe from the part in sight, tried again as it grows
+                    p.trial_px = float(counts[k + 1]) if occluder is not None else 0.0
+                elif (not pose.lost and p.trial_px > 0 and counts[k + 1] >= REACQUIRE_GROWTH * p.trial_px):
+                    pose = self._reacquired(p, pose, depth_mm, mask, occluder)
+                    p.trial_px = float(counts[k + 1])
                 if not pose.lost:
                     # the most pixels the person showed lately (a slowly fading maximum)
                     p.full_px = max(p.full_px * FULL_PX_DECAY, float(counts[k + 1]))
@@ -284,8 +300,11 @@ class MultiTracker:
                                  or not self._behind(p, counts[k + 1], occluder, RELIABLE_FRACTION))
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
+                    state, confidence = pose.joint_state, pose.joint_confidence
+                    if occluder is not None and state is not None:
+                        state, confidence = self._behind_occluder(pose.joints, state, confidence, occluder, depth_mm)
                     records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints,
-                                    pose.joint_state, pose.joint_confidence))
+                                    state, confidence))
                     continue
             self._hide(p, records)
         self._confirm()
@@ -350,6 +369,58 @@ class MultiTracker:
         if not (height < self.identity.reacquire_growth * p.acquired_height):
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
+
+    def _behind_occluder(self, joints: np.ndarray, state: np.ndarray, confidence: np.ndarray, occluder: np.ndarray,
+                         depth_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The joint states of a person someone is nearer than: a joint (15, 3) that projects onto
+        the nearer person's pixels (``occluder``), measured nearer than the joint by
+        ``OCCLUDER_MARGIN_M``, is hidden behind them: inferred, confidence 0 (the tracker's own
+        states count support on the person's pixels only, which a fit drags near a hidden joint)."""
+        k = self.intrinsics
+        z = joints[:, 2]
+        ok = np.isfinite(joints).all(axis=1) & (z > 0.1)
+        zs = np.where(ok, z, 1.0)
+        u = np.floor(k.fx * joints[:, 0] / zs + k.cx + 0.5)
+        v = np.floor(k.fy * joints[:, 1] / zs + k.cy + 0.5)
+        h, w = self.shape
+        ok &= (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        if not ok.any():
+            return state, confidence
+        ui, vi = u[ok].astype(np.intp), v[ok].astype(np.intp)
+        d = depth_mm[vi, ui].astype(np.float64)
+        hidden = np.zeros(len(joints), bool)
+        hidden[ok] = occluder[vi, ui] & (d > 0) & (d < (z[ok] - OCCLUDER_MARGIN_M) * 1000.0)
+        if not hidden.any():
+            return state, confidence
+        state, confidence = state.copy(), confidence.copy()
+        state[hidden] = JOINT_INFERRED
+        confidence[hidden] = 0.0
+        return state, confidence
+
+    def _reacquired(self, p: _Person, pose, depth_mm: np.ndarray, mask: np.ndarray, occluder: np.ndarray | None):
+        """A person acquired partly hidden whose visible part has grown (``REACQUIRE_GROWTH``): a
+        fresh acquisition on this frame is proposed, and kept (the person's tracker from here) only
+        when it is the right way up and its data energy on the frame's points (the model's
+        distances to them, the motion prior left out) is lower than the carried track's;
+        otherwise the carried track goes on. Returns the frame's pose."""
+        fresh = Tracker(self.config, self.intrinsics)
+        cand = fresh.step(depth_mm, mask, occluder=occluder)
+        if cand.lost or self._inverted(cand.joints):
+            return pose
+        c = self.config
+        pp = c.preprocess
+        fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, pp.silhouette_max_width, c.silhouette,
+                        pp.dt_factor, pp.dt_margin, occluder)
+        if self._judge is None:
+            self._judge = Optimiser(fresh.body, c, self.intrinsics)
+        geometry = fresh._shape.geometry
+        e_old = FrameFit(self._judge, fd, geometry).energy(pose.model_joints, pose.model_joints, pose.scale)
+        e_new = FrameFit(self._judge, fd, geometry).energy(cand.model_joints, cand.model_joints, cand.scale)
+        if not e_new < e_old:
+            return pose
+        p.tracker = fresh
+        self._reacquisitions += 1
+        return cand
 
     def _up(self) -> np.ndarray:
         """(3,) the world's up in the camera frame: the floor's normal when the segmentation knows
