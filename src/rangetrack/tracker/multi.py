@@ -41,11 +41,18 @@ FULL_PX_DECAY = 0.995
 RELIABLE_FRACTION = 0.6
 #: The predicted joints' box, grown by this (metres), where the one in front must cover them.
 BOX_MARGIN_M = 0.25
-#: A person partly hidden when acquired (someone nearer) whose visible part has grown to this
+#: A person partly hidden when acquired (someone nearer overlapping it, ``CUT_FRACTION``) whose visible part has grown to this
 #: many times the pixels it was acquired from (or last tried at) is tried afresh: a fresh
 #: acquisition on the frame, kept only when it explains the frame's points better than the
 #: carried track (:meth:`MultiTracker._reacquired`).
 REACQUIRE_GROWTH = 1.5
+#: ... and whose hips' centre lies within this (metres) of the carried track's.
+REACQUIRE_SHIFT_M = 0.5
+#: Partly hidden when acquired: the nearer people's pixels within the silhouette's box grown by
+#: this (pixels) are at least this fraction of the person's pixels (:meth:`MultiTracker._cut_by`);
+#: a person entering at the image's edge is not (its silhouette's growth is :meth:`MultiTracker._measure`'s).
+CUT_MARGIN_PX = 3
+CUT_FRACTION = 0.1
 
 
 @dataclass(frozen=True)
@@ -285,7 +292,7 @@ class MultiTracker:
                 p.inverted = 0
                 if not pose.lost and acquiring:
                     # acquired with someone nearer: maybe from the part in sight, tried again as it grows
-                    p.trial_px = float(counts[k + 1]) if occluder is not None else 0.0
+                    p.trial_px = float(counts[k + 1]) if self._cut_by(mask, occluder, counts[k + 1]) else 0.0
                 elif (not pose.lost and p.trial_px > 0 and counts[k + 1] >= REACQUIRE_GROWTH * p.trial_px):
                     pose = self._reacquired(p, pose, depth_mm, mask, occluder)
                     p.trial_px = float(counts[k + 1])
@@ -370,6 +377,18 @@ class MultiTracker:
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
 
+    @staticmethod
+    def _cut_by(mask: np.ndarray, occluder: np.ndarray | None, n_px: int) -> bool:
+        """Whether someone nearer overlaps the person's silhouette's box (grown by
+        ``CUT_MARGIN_PX``) with at least ``CUT_FRACTION`` of the person's pixel count: the person
+        is seen in part, the rest possibly behind them."""
+        if occluder is None:
+            return False
+        x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
+        m = CUT_MARGIN_PX
+        box = occluder[max(y - m, 0):y + h + m, max(x - m, 0):x + w + m]
+        return int(np.count_nonzero(box)) >= CUT_FRACTION * n_px
+
     def _behind_occluder(self, joints: np.ndarray, state: np.ndarray, confidence: np.ndarray, occluder: np.ndarray,
                          depth_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The joint states of a person someone is nearer than: a joint (15, 3) that projects onto
@@ -400,13 +419,17 @@ class MultiTracker:
     def _reacquired(self, p: _Person, pose, depth_mm: np.ndarray, mask: np.ndarray, occluder: np.ndarray | None):
         """A person acquired partly hidden whose visible part has grown (``REACQUIRE_GROWTH``): a
         fresh acquisition on this frame is proposed, and kept (the person's tracker from here) only
-        when it is the right way up and its data energy on the frame's points (the model's
+        when it is the right way up, its hips within ``REACQUIRE_SHIFT_M`` of the carried track's
+        (the same person, better fitted, not the wall behind) and its data energy on the frame's points (the model's
         distances to them, the motion prior left out) is lower than the carried track's;
         otherwise the carried track goes on. Returns the frame's pose."""
         fresh = Tracker(self.config, self.intrinsics)
         cand = fresh.step(depth_mm, mask, occluder=occluder)
         if cand.lost or self._inverted(cand.joints):
             return pose
+        hips = [JI["left_hip"], JI["right_hip"]]
+        if np.linalg.norm(cand.joints[hips].mean(axis=0) - pose.joints[hips].mean(axis=0)) > REACQUIRE_SHIFT_M:
+            return pose  # (a better pose of the person, not another place: the wall behind, a neighbour)
         c = self.config
         pp = c.preprocess
         fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, pp.silhouette_max_width, c.silhouette,
