@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from rangetrack.joints import JOINT_INDEX
 from rangetrack.synth import make_sequence
 from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
 from rangetrack.tracker.multi import MultiTracker, track_people
@@ -170,3 +171,59 @@ def test_a_person_found_again_without_motion_is_not_taken_for_hidden():
     p.full_px = 1e6
     occ = np.ones((seq.height, seq.width), bool)
     assert p.last_model is not None and not mt._behind(p, 10, occ)
+
+
+def test_joints_on_a_nearer_persons_pixels_are_inferred():
+    seq = make_sequence("wave", frames=1, seed=4, resolution=(160, 120))
+    mt = MultiTracker(CFG, seq.intrinsics, (seq.height, seq.width), seq.fps, max_people=2)
+    joints = seq.joints[0].astype(np.float64)
+    k = seq.intrinsics
+    u = np.floor(k.fx * joints[:, 0] / joints[:, 2] + k.cx + 0.5).astype(int)
+    v = np.floor(k.fy * joints[:, 1] / joints[:, 2] + k.cy + 0.5).astype(int)
+    hidden = np.zeros(15, bool)
+    hidden[[3, 4, 5]] = True
+    occluder = np.zeros((seq.height, seq.width), bool)
+    occluder[v[hidden], u[hidden]] = True
+    state, confidence = np.full(15, 2, np.uint8), np.ones(15, np.float32)
+    near = np.full((seq.height, seq.width), int(1000 * joints[:, 2].min() - 500), np.uint16)
+    s, c = mt._behind_occluder(joints, state, confidence, occluder, near)
+    assert (s[hidden] == 1).all() and (s[~hidden] == 2).all()
+    assert (c[hidden] == 0).all() and (c[~hidden] == 1).all()
+    assert (state == 2).all()  # (the tracker's own arrays are left alone)
+    # the same pixels measured behind the joints hide nothing
+    far = np.full((seq.height, seq.width), int(1000 * joints[:, 2].max() + 500), np.uint16)
+    s, _ = mt._behind_occluder(joints, state, confidence, occluder, far)
+    assert (s == 2).all()
+
+
+def test_a_reacquisition_trial_is_kept_only_when_it_fits_the_same_person_better():
+    seq = people_scene("passing_behind", 2)
+    mt = MultiTracker(CFG, seq.intrinsics, (seq.height, seq.width), seq.fps, max_people=2)
+    t = int(np.argmax(seq.extras["people_visible_px"][:, 1]))
+    mask = seq.people_mask[t] == 2
+    depth = np.ascontiguousarray(seq.depth_mm[t])
+    good = Tracker(CFG, seq.intrinsics).step(depth, mask)
+    p = mt._new_person(mask, depth, [])
+    # carried at the right place, but crouched to 0.8 of the body: the fresh acquisition is kept
+    small = dataclasses.replace(good, joints=good.joints.copy(), model_joints=good.model_joints.copy())
+    hips = good.joints[[JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]]].mean(axis=0)
+    small.model_joints[:] = hips + 0.8 * (good.model_joints - hips)
+    small.joints[:] = small.model_joints[:15]
+    out = mt._reacquired(p, small, depth, mask, None)
+    assert out is not small and mt._reacquisitions == 1
+    # carried 1 m away: a fresh acquisition there is another place, not a better fit: refused
+    away = dataclasses.replace(good, joints=good.joints + [1.0, 0.0, 0.0], model_joints=good.model_joints + [1.0, 0.0, 0.0])
+    tracker = p.tracker
+    assert mt._reacquired(p, away, depth, mask, None) is away
+    assert p.tracker is tracker and mt._reacquisitions == 1
+
+
+def test_a_person_cut_by_someone_nearer_is_told_from_one_at_the_edge():
+    mask = np.zeros((120, 160), bool)
+    mask[40:100, 0:20] = True
+    occluder = np.zeros_like(mask)
+    assert not MultiTracker._cut_by(mask, None, int(mask.sum()))
+    occluder[40:100, 100:130] = True  # someone nearer, elsewhere
+    assert not MultiTracker._cut_by(mask, occluder, int(mask.sum()))
+    occluder[40:100, 20:30] = True  # beside it, hiding the rest
+    assert MultiTracker._cut_by(mask, occluder, int(mask.sum()))
