@@ -14,7 +14,13 @@ image, between the body's facing direction ``(left - right) x (neck - pelvis)`` 
 direction to the camera: 0 facing it, 180 turned away), 12 bins of 30 degrees; upside-down
 frames (the neck below the pelvis by more than 45 degrees from the vertical) are reported apart.
 
-    python benchmarks/bench_facing.py [--model MODEL.npz ...] [--every 3] [--body mesh|primitives]
+With ``--facing FACING.npz`` (a facing model, ``train-detector --facing``) every detector is run
+a second time with it (``name+facing``: its detections' left and right exchanged where they point
+against the confident estimate), and the estimate itself is scored (``facing alone``: its
+left-right axis within 90 degrees of the true one's, in the camera's x-z plane; and, for the
+upside-down frames, its probability of upside down above 0.5).
+
+    python benchmarks/bench_facing.py [--model MODEL.npz ...] [--facing FACING.npz] [--every 3] [--body mesh|primitives]
 """
 
 from __future__ import annotations
@@ -97,36 +103,56 @@ def main(argv=None) -> int:
     ap.add_argument("--body", default="mesh", choices=("mesh", "primitives"))
     ap.add_argument("--quick", action="store_true", help="a few sequences only (a smoke test)")
     ap.add_argument("--json", default=None, help="also write the figures to this file")
+    ap.add_argument("--facing", default=None, help="a facing model to run with each detector as well")
+    ap.add_argument("--facing-confidence", type=float, default=0.0, help="its confidence threshold (default 0)")
     args = ap.parse_args(argv)
     from rangetrack.detector.detector import Detector
+    from rangetrack.detector.facing import lateral_axis
     from rangetrack.detector.model import load_model
 
     paths = args.model or [None]
     models = [load_model(p) for p in paths]
+    names = [str(p) for p in paths]
+    facing = None if args.facing is None else load_model(args.facing)
+    if facing is not None:
+        names += [n + "+facing" for n in names]
+        models += models
     detectors = {}
-    right = {p: {"bins": np.zeros(12), "upside_down": 0} for p in map(str, paths)}
+    right = {p: {"bins": np.zeros(12), "upside_down": 0} for p in names + ["facing alone"]}
+    paths = names
     count = {"bins": np.zeros(12), "upside_down": 0}
     for depth, mask, joints, k, yaw, flipped in frames(args.body, args.every, args.quick):
         b = int(yaw // 30) % 12
         count["upside_down" if flipped else "bins"] += 1 if flipped else np.eye(12)[b]
-        for p, model in zip(map(str, paths), models):
+        for p, model in zip(names, models):
             key = (p, tuple(k))
             if key not in detectors:
-                detectors[key] = Detector(model, k)
-            ok = order_right(detectors[key].detect(depth, mask), joints)
+                detectors[key] = Detector(model, k, facing=facing if p.endswith("+facing") else None,
+                                          facing_confidence=args.facing_confidence)  # fmt: skip
+            det = detectors[key]
+            ok = order_right(det.detect(depth, mask), joints)
             if flipped:
                 right[p]["upside_down"] += ok
             else:
                 right[p]["bins"][b] += ok
+            if det.facing is not None and p == names[-1]:
+                lat = lateral_axis(joints) * np.array([1.0, 0.0, 1.0])
+                ok_f = float(det.facing.lateral @ lat > 0.0)
+                if flipped:
+                    right["facing alone"]["upside_down"] += ok_f * (det.facing.inverted > 0.5)
+                else:
+                    right["facing alone"]["bins"][b] += ok_f
     out = {}
     print(f"frames per yaw bin (upright): {count['bins'].astype(int).tolist()}, upside down: {count['upside_down']}")
-    header = "yaw bin (deg)      " + " ".join(f"{30 * i:>4d}" for i in range(12)) + "   min  upside-down"
+    header = "yaw bin (deg)            " + " ".join(f"{30 * i:>4d}" for i in range(12)) + "   min  upside-down"
     print(header)
-    for p in map(str, paths):
+    if facing is not None:
+        paths = names + ["facing alone"]
+    for p in paths:
         frac = right[p]["bins"] / np.maximum(count["bins"], 1)
         ud = right[p]["upside_down"] / max(count["upside_down"], 1)
-        name = "shipped" if p == "None" else os.path.basename(p)
-        print(f"{name[:18]:18s} " + " ".join(f"{f:4.2f}" for f in frac) + f"  {frac.min():4.2f}  {ud:4.2f}")
+        name = p.replace("None", "shipped") if p.startswith("None") else os.path.basename(p)
+        print(f"{name[:24]:24s} " + " ".join(f"{f:4.2f}" for f in frac) + f"  {frac.min():4.2f}  {ud:4.2f}")
         out[name] = {"yaw_bins_deg": [30 * i for i in range(12)], "facing_right": [round(float(f), 4) for f in frac],
                      "frames": count["bins"].astype(int).tolist(), "upside_down_right": round(float(ud), 4),
                      "upside_down_frames": int(count["upside_down"])}  # fmt: skip

@@ -113,7 +113,8 @@ def test_motion_list_and_benchmark_composition():
     names = list_motions()
     assert set(PROCEDURAL) <= set(names)
     assert {"hand_stand", "cartwheel", "kick", "sit_floor", "tennis_swing", "turn_sideways",
-            "arms_cross", "bend_forward", "wave", "tip_over"} == set(PROCEDURAL)  # fmt: skip
+            "arms_cross", "bend_forward", "wave", "tip_over", "pirouette", "walk_away", "turn_around",
+            "back_roll"} == set(PROCEDURAL)  # fmt: skip
     assert len(BENCHMARK) >= 12
     # tip_over is for tuning sets of its own (benchmarks/make_tune_set.py --motions), outside the benchmark
     assert set(PROCEDURAL) - {"tip_over"} <= {b.motion for b in BENCHMARK}

@@ -29,11 +29,15 @@ def register(sub) -> None:
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("--trees", default=None, help="trees of the forest (default 3)")
     p.add_argument("--depth", default=None, help="maximum tree depth (default 20)")
-    p.add_argument("--body", choices=("mesh", "primitives"), default="primitives",
-                   help="the synthetic person's surface: the primitives (default) or the skinned mesh")
+    p.add_argument("--body", choices=("mesh", "primitives"), default=None,
+                   help="the synthetic person's surface: the primitives (default) or the skinned mesh (default "
+                   "with --facing)")
     p.add_argument("--away-weight", default=None,
                    help="weight of frames whose person faces away from the camera (default 0.05 with primitive "
                    "bodies, 1 (full weight) with mesh bodies)")
+    p.add_argument("--facing", action="store_true",
+                   help="train the facing model instead (which way the whole person faces: rangetrack.detector.facing; "
+                   "mesh bodies by default)")
     declare_io(p, reads={}, writes={"output": "-o"})
     p.set_defaults(func=run)
 
@@ -49,7 +53,11 @@ def run(args) -> int:
     frames = _int("--frames", args.frames, 1)
     jobs = jobs_from_args(args)
     seed = _int("--seed", args.seed, 0)
-    config = TrainConfig()
+    from ..detector import facing as facing_mod
+
+    if args.body is None:
+        args.body = "mesh" if args.facing else "primitives"
+    config = facing_mod.facing_config() if args.facing else TrainConfig()
     if args.trees is not None:
         config = dataclasses.replace(config, trees=_int("--trees", args.trees, 1))
     if args.depth is not None:
@@ -79,8 +87,11 @@ def run(args) -> int:
     sizes = tuple(frames // n_chunks + (c < frames % n_chunks) for c in range(n_chunks))
     t0 = time.perf_counter()
     with tqdm(total=frames, desc="training frames", unit="frame", disable=not show_progress(args)) as bar:
-        model = train_model(functools.partial(dataset_chunk, sizes=sizes, seed=seed, body=args.body), n_chunks,
-                            labels.PART_NAMES, config, seed=seed, meta={"frames_seed": seed, "body": args.body},
+        chunk = facing_mod.facing_chunk if args.facing else dataset_chunk
+        names = facing_mod.CLASS_NAMES if args.facing else labels.PART_NAMES
+        meta = {"frames_seed": seed, "body": args.body, "kind": "facing" if args.facing else "parts"}
+        model = train_model(functools.partial(chunk, sizes=sizes, seed=seed, body=args.body), n_chunks,
+                            names, config, seed=seed, meta=meta,
                             log=bar.write, workers=jobs,
                             on_chunk=bar.update)  # fmt: skip
     save_model(model, args.output)

@@ -12,6 +12,7 @@ from ..errors import InputError
 from ..joints import JOINT_NAMES
 from . import _kernels, labels
 from .features import probe_image
+from .facing import Facing, anchor_pixels, is_facing_model, oriented_detections, pool_facing
 from .forest import forest_leaves, pack_nodes, part_probs
 from .model import DetectorModel
 from .parts import part_modes
@@ -34,16 +35,23 @@ class Detector:
     method : "votes" (Girshick et al.'s offset votes, the default: measured better, and it places
         hidden joints) or "parts" (Shotton et al.'s part densities, :mod:`.parts`; needs the
         parts of :mod:`.labels`)
+    facing : DetectorModel or None, a facing model (:mod:`.facing`): its estimate of the frame is
+        kept in :attr:`facing`, and the detections' left and right are exchanged where they
+        point against a confident one (``facing_confidence``)
+    facing_confidence : float, the estimate's confidence from which it orients the detections
 
     Attributes
     ----------
     timings : dict, seconds of the last call per stage: ``trees`` (probe image, sampling,
-        features and forest), ``votes``, ``mean_shift``
+        features and forest), ``votes``, ``mean_shift``, ``facing``
+    facing : Facing or None, the facing estimate of the last call (None without a facing model)
+    swapped : bool, whether the last call's detections had their left and right exchanged
     """
 
     def __init__(self, model: DetectorModel, intrinsics: Intrinsics, target_pixels: int = 1000, max_modes: int = 2,
                  min_weight: float = 0.0, method: Literal["votes", "parts"] = "votes", max_votes: int = 150,
-                 n_seeds: int = 3, iterations: int = 4):  # fmt: skip
+                 n_seeds: int = 3, iterations: int = 4, facing: DetectorModel | None = None,
+                 facing_confidence: float = 0.0):  # fmt: skip
         if tuple(model.joint_names) != JOINT_NAMES:
             raise InputError("detector model", f"joints {model.joint_names}, expected {JOINT_NAMES}")
         self.model = model
@@ -61,6 +69,17 @@ class Detector:
         self._scale = self.intrinsics.fx / model.fx_ref
         self._nodes = pack_nodes(model.forest)
         self._votes = pack_votes(model.forest)
+        if facing is not None and not is_facing_model(facing):
+            raise InputError("facing model", "parts other than rangetrack.detector.facing.CLASS_NAMES, expected a "
+                             "facing model (train-detector --facing)")  # fmt: skip
+        if facing is not None and (facing.fx_ref, facing.background) != (model.fx_ref, model.background):
+            raise InputError("facing model", f"fx_ref {facing.fx_ref} and background {facing.background}, expected "
+                             f"the detector's ({model.fx_ref}, {model.background})")  # fmt: skip
+        self.facing_model = facing
+        self._facing_nodes = None if facing is None else pack_nodes(facing.forest)
+        self.facing_confidence = float(facing_confidence)
+        self.facing: Facing | None = None
+        self.swapped = False
         self.timings: dict = {}
 
     def _sample(self, depth_mm, mask) -> tuple[np.ndarray, np.ndarray, int]:
@@ -127,4 +146,30 @@ class Detector:
         out[:, 4] = out[:, 4] / (out[:, 4] + m.confidence_scale)
         t3 = time.perf_counter()
         self.timings = {"trees": t1 - t0, "votes": t2 - t1, "mean_shift": t3 - t2}
+        self.swapped = False
+        if self.facing_model is not None:
+            self.facing = self._facing(img, pixels, points, area)
+            if len(out):
+                out, self.swapped = oriented_detections(out, self.facing, self.facing_confidence)
+            self.timings["facing"] = time.perf_counter() - t3
         return out
+
+    def _facing(self, img: np.ndarray, pixels: np.ndarray, points: np.ndarray, area: np.ndarray) -> Facing:
+        """The facing estimate from the sampled pixels' anchors (:func:`.facing.anchor_pixels`)."""
+        f = self.facing_model
+        z = img[pixels[:, 0], pixels[:, 1]] if len(pixels) else np.ones(0, np.float32)
+        px = anchor_pixels(pixels, z, self.intrinsics.fx)
+        leaves = forest_leaves(f.forest, img, px, self._scale, f.background, self._facing_nodes)
+        probs = part_probs(f.forest, leaves)
+        centre = points.mean(axis=0) if len(points) else np.array([0.0, 0.0, 1.0])
+        return pool_facing(probs, np.ones(len(px)), centre)
+
+    def estimate_facing(self, depth_mm: np.ndarray, mask: np.ndarray) -> Facing:
+        """The facing estimate of one frame alone (needs a facing model)."""
+        if self.facing_model is None:
+            raise InputError("facing model", "none given, expected Detector(..., facing=load_model(path))")
+        img, pixels, cell = self._sample(np.asarray(depth_mm), np.asarray(mask))
+        k = self.intrinsics
+        z = img[pixels[:, 0], pixels[:, 1]].astype(np.float64)
+        points = np.stack([(pixels[:, 1] - k.cx) * z / k.fx, (pixels[:, 0] - k.cy) * z / k.fy, z], axis=1)
+        return self._facing(img, pixels, points, (cell / (k.fx * k.fy)) * z * z)

@@ -89,6 +89,11 @@ BENCHMARK: tuple[BenchmarkItem, ...] = (
     BenchmarkItem("tune", "kick", 1016),
     BenchmarkItem("tune", "wave", 1017, resolution=(640, 480)),
     BenchmarkItem("tune", "arms_cross", 1018, sensor="tof", resolution=(176, 144)),
+    # the facing: full turns, walking away and back, turning round, a backward roll
+    BenchmarkItem("tune", "pirouette", 1019),
+    BenchmarkItem("tune", "walk_away", 1020),
+    BenchmarkItem("tune", "turn_around", 1021, yaw_deg=30.0),
+    BenchmarkItem("tune", "back_roll", 1022),
     BenchmarkItem("test", "cmu_131_02", 2001),
     BenchmarkItem("test", "cmu_131_03", 2002),
     BenchmarkItem("test", "wave", 2003),

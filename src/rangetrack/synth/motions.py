@@ -206,6 +206,74 @@ def _tennis() -> list:
             Key(0.8, ready), Key(0.5, ready)]  # fmt: skip
 
 
+def _pirouette(direction: float, passe: str) -> list:
+    """A full turn on one leg (the other drawn up, its foot at the knee), arms rounded in front,
+    in 90-degree keys, held, then turned back the other way."""
+    c = passe[0]
+    arms = {"l_sh_flex": 70.0, "r_sh_flex": 70.0, "l_sh_hadd": 40.0, "r_sh_hadd": 40.0, "l_elbow": 70.0,
+            "r_elbow": 70.0}  # fmt: skip
+    turn = {**arms, f"{c}_hip_flex": 55.0, f"{c}_hip_abd": 40.0, f"{c}_hip_twist": 35.0, f"{c}_knee": 120.0}
+    keys = [Key(0.6, {**arms, "l_knee": 15.0, "r_knee": 15.0})]
+    for q in range(1, 5):
+        keys.append(Key(0.3, {**turn, "yaw": direction * 90.0 * q}))
+    keys += [Key(0.5, {**arms, "yaw": direction * 360.0}), Key(0.5, {"yaw": direction * 360.0})]
+    for q in range(3, -1, -1):
+        keys.append(Key(0.3, {**turn, "yaw": direction * 90.0 * q}))
+    keys += [Key(0.5, arms), Key(0.5, {})]
+    return keys
+
+
+def _stride(side: str, swing: float = 1.0) -> dict:
+    """A walking stride with the ``side`` leg forward (arms swinging against the legs)."""
+    c, o = side[0], ("r" if side[0] == "l" else "l")
+    return {f"{c}_hip_flex": 25.0 * swing, f"{c}_knee": 10.0, f"{o}_hip_flex": -15.0 * swing, f"{o}_knee": 35.0,
+            f"{o}_sh_flex": 20.0 * swing, f"{c}_sh_flex": -15.0 * swing, "l_elbow": 20.0, "r_elbow": 20.0}  # fmt: skip
+
+
+def _walk_away(direction: float) -> list:
+    """Turning round (by ``direction`` x 180 degrees), walking four strides away from the camera,
+    turning round again the same way and walking back."""
+    keys = [Key(0.5, {**_stride("left", 0.5), "yaw": direction * 90.0}),
+            Key(0.5, {**_stride("right", 0.5), "yaw": direction * 180.0})]  # fmt: skip
+    for k in range(4):
+        keys.append(Key(0.5, {**_stride("left" if k % 2 == 0 else "right"), "yaw": direction * 180.0,
+                              "root_z": -0.4 * (k + 1)}))  # fmt: skip
+    keys += [Key(0.5, {**_stride("left", 0.5), "yaw": direction * 270.0, "root_z": -1.7}),
+             Key(0.5, {**_stride("right", 0.5), "yaw": direction * 360.0, "root_z": -1.8})]  # fmt: skip
+    for k in range(4):
+        keys.append(Key(0.5, {**_stride("left" if k % 2 == 0 else "right"), "yaw": direction * 360.0,
+                              "root_z": -1.8 + 0.45 * (k + 1)}))  # fmt: skip
+    return keys + [Key(0.5, {"yaw": direction * 360.0}), Key(0.4, {"yaw": direction * 360.0})]
+
+
+def _turn_around(direction: float) -> list:
+    """Turning round in place (``direction`` x 180 degrees, stepping), reaching up and down with
+    the back to the camera, and turning back."""
+    reach = {"r_sh_flex": 150.0, "r_elbow": 20.0, "l_sh_abd": 45.0, "l_elbow": 30.0}
+    low = {"spine_bend": 40.0, "pitch": 25.0, "l_hip_flex": 25.0, "r_hip_flex": 25.0, "l_sh_flex": 60.0,
+           "r_sh_flex": 60.0, "l_knee": 20.0, "r_knee": 20.0}  # fmt: skip
+    half = direction * 180.0
+    return [Key(0.45, {**_stride("left", 0.4), "yaw": half / 2}), Key(0.45, {"yaw": half}),
+            Key(0.8, {**reach, "yaw": half}), Key(0.6, {**reach, "yaw": half}), Key(0.9, {**low, "yaw": half}),
+            Key(0.6, {**low, "yaw": half}), Key(0.8, {"yaw": half}),
+            Key(0.45, {**_stride("right", 0.4), "yaw": half / 2}), Key(0.45, {}), Key(0.6, {})]  # fmt: skip
+
+
+def _roll(direction: float) -> list:
+    """A tucked roll about the body's left-right axis (``direction`` -1: backwards, over the
+    shoulders; +1 forwards), on the floor at the body's lowest point, from a squat to a squat."""
+    tuck = {"l_hip_flex": 125.0, "r_hip_flex": 125.0, "l_knee": 130.0, "r_knee": 130.0, "spine_bend": 35.0,
+            "head_pitch": 35.0, "l_sh_flex": 60.0, "r_sh_flex": 60.0, "l_elbow": 100.0, "r_elbow": 100.0,
+            "l_ankle": 30.0, "r_ankle": 30.0}  # fmt: skip
+    start = 0.0 if direction < 0 else -360.0
+    squat = {**_SQUAT, "pitch": start + 35.0}
+    keys = [Key(0.7, squat), Key(0.4, {**tuck, "pitch": start})]
+    for q in range(1, 5):
+        keys.append(Key(0.3, {**tuck, "pitch": start + direction * 90.0 * q}))
+    end = start + direction * 360.0
+    return keys + [Key(0.4, {**_SQUAT, "pitch": end + 35.0}), Key(0.7, {"pitch": end}), Key(0.5, {"pitch": end})]
+
+
 _CROSS = {"l_sh_flex": 80.0, "r_sh_flex": 80.0, "l_sh_hadd": 25.0, "r_sh_hadd": 25.0, "l_sh_twist": -90.0,
           "r_sh_twist": -90.0, "l_elbow": 100.0, "r_elbow": 100.0, "l_sh_abd": 0.0, "r_sh_abd": 0.0}  # fmt: skip
 _OPEN = {"l_sh_abd": 80.0, "r_sh_abd": 80.0, "l_elbow": 20.0, "r_elbow": 20.0}
@@ -239,6 +307,18 @@ PROCEDURAL: dict[str, ProceduralMotion] = {
                          exact=("pitch",), description="kicking up into a hand stand and back down"),
         ProceduralMotion("cartwheel", "hard", (), tuple(_cartwheel(1.0) + _cartwheel(-1.0)),
                          exact=("roll",), description="cart-wheels to the side and back"),
+        ProceduralMotion("pirouette", "hard", (), tuple(_pirouette(1.0, "left") + _pirouette(-1.0, "right")),
+                         exact=("yaw",), description="full turns on one leg, to the left and back, then to "
+                         "the right and back (the facing changes all the way round)"),
+        ProceduralMotion("walk_away", "hard", (), tuple(_walk_away(1.0) + _walk_away(-1.0)), exact=("yaw",),
+                         description="turning round, walking away from the camera, turning round again and "
+                         "walking back"),
+        ProceduralMotion("turn_around", "hard", (), tuple(_turn_around(1.0) + _turn_around(-1.0)),
+                         exact=("yaw",), description="turning round in place, reaching up and bending down "
+                         "with the back to the camera, and turning back, to either side"),
+        ProceduralMotion("back_roll", "hard", (), tuple(_roll(-1.0) + _roll(1.0)), exact=("pitch",),
+                         description="a tucked backward roll from a squat to a squat, then a forward roll back "
+                         "(upside down and facing every way on the way)"),
         ProceduralMotion("tip_over", "hard", (), tuple(_tip_over(1.0) + _tip_over(-1.0)),
                          exact=("roll",), description="tipping over sideways to lie on the floor, and "
                          "back up, to either side (for tuning: the body rotates in the image plane)"),

@@ -14,11 +14,11 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body.fit import pose_from_joints, scale_from_joints
-from ..body.model import BodyModel, knee_flexion, turn_round
+from ..body.model import JI, BodyModel, knee_flexion, turn_round
 from .config import AcquisitionConstants, DetectorConstants, TrackerConfig
 from .optimiser import FrameFit
 from .placement import Placer
-from .proposals import N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, limb_starts
+from .proposals import N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, facing_term, limb_starts
 from .scale import silhouette_scales
 from .search import JumpPriors, feasible
 
@@ -48,15 +48,29 @@ def detection_sets(own: np.ndarray | None, d: DetectorConstants, a: AcquisitionC
 
 
 def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, own_detections: np.ndarray | None,
-            priors: JumpPriors, limbs: Limbs, cut: bool = False) -> Acquired:
+            priors: JumpPriors, limbs: Limbs, cut: bool = False, facing=None) -> Acquired:
     """The best pose, objective, proposal number and scale h over the reset pose's placements
     and the detections' poses (``own_detections`` (n, 5), the detector's of the frame, or
     None), at each candidate scale; then :func:`facing_by_knees` and, with ``jumps`` and
     ``acquisition_rounds``, :func:`refine`.  ``cut``: the person's outline ends on something
     nearer (:func:`.occlusion.front_occluder`), so the body is cut off there.  A person cut off
     (several candidate scales) is also placed tipped (``acquisition.truncated_pitches_deg``) and
-    seated (``acquisition.truncated_seated_pitches_deg``)."""
+    seated (``acquisition.truncated_seated_pitches_deg``).  ``facing``: the frame's facing estimate
+    (:class:`rangetrack.detector.facing.Facing`, with ``facing``) or None; with it every start's G
+    has its evidence (:func:`.proposals.facing_term`), a start whose left-right axis points
+    against it is tried turned round as well, and the reset pose upside down as well where the
+    estimate says so (more likely than not)."""
     a = c.acquisition
+
+    def oriented(x0: np.ndarray) -> list[np.ndarray]:
+        if facing is None or facing.agreement(x0[[JI["left_shoulder"], JI["left_hip"]]].sum(0)
+                                              - x0[[JI["right_shoulder"], JI["right_hip"]]].sum(0)) >= 0.5:
+            return [x0]
+        return [x0, turn_round(x0)]
+
+    def bonus(x: np.ndarray) -> float:
+        return facing_term(facing, a.facing_weight, x)
+
     fd = fit.fd
     # h from the silhouette's metric height (the person may have changed); several placements
     # of the reset pose (top at the silhouette's top or centroid at the points' centroid;
@@ -72,13 +86,19 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
         # cut off: near the camera, which may look down or up at the person, who may be seated
         placements += tuple((True, 0.0, p, False) for p in a.truncated_pitches_deg)
         placements += tuple((True, 0.0, p, True) for p in a.truncated_seated_pitches_deg)
+    orientations = (0, 1) if facing is not None and facing.inverted > 0.5 else (0,)
     for h in scales0:
         for top, dz, pitch, sit in placements:
-            x0 = placer.reset_on(fd, h, top=top, dz=dz * h, pitch_deg=pitch, sit=sit)
-            x, e = fit.optimize(x0, x0, h, a.init_iterations)
-            ok = feasible(c, x)
-            if (ok, -e + priors.log_p0) > (best_ok, best_g):
-                best_x, best_g, best_h, best_ok = x, -e + priors.log_p0, h, ok
+            for orientation in orientations:
+                if orientation and (pitch or sit):
+                    continue
+                x0s = oriented(placer.reset_on(fd, h, orientation, top=top, dz=dz * h, pitch_deg=pitch, sit=sit))
+                for x0 in x0s:
+                    x, e = fit.optimize(x0, x0, h, a.init_iterations)
+                    ok = feasible(c, x)
+                    g = -e + priors.log_p0 + bonus(x)
+                    if (ok, g) > (best_ok, best_g):
+                        best_x, best_g, best_h, best_ok = x, g, h, ok
     for det in detection_sets(own_detections, c.detector, a):
         # the whole body fitted to the detected joints, at each candidate scale
         targets = detection_targets(det)
@@ -96,31 +116,37 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
             x0 = pose_from_joints(body, targets, h)
             if x0 is None:
                 break
-            x, e = fit.optimize(x0, x0, h, a.init_iterations)
-            ok = feasible(c, x)
-            if (ok, -e + log_pm) > (best_ok, best_g):
-                best_x, best_g, best_m, best_h, best_ok = x, -e + log_pm, REFIT_PROPOSAL, h, ok
+            for x0 in oriented(x0):
+                x, e = fit.optimize(x0, x0, h, a.init_iterations)
+                ok = feasible(c, x)
+                g = -e + log_pm + bonus(x)
+                if (ok, g) > (best_ok, best_g):
+                    best_x, best_g, best_m, best_h, best_ok = x, g, REFIT_PROPOSAL, h, ok
     if a.knees is not None and best_x is not None:
-        best_x, best_g = facing_by_knees(fit, c, best_x, best_g, best_h)
+        best_x, best_g = facing_by_knees(fit, c, best_x, best_g, best_h, facing)
     if c.jumps and c.acquisition_rounds > 0:
         best_x, best_g = refine(fit, c, body, limbs, priors, best_x, best_h)
     return Acquired(best_x, best_g, best_m, best_h)
 
 
-def facing_by_knees(fit: FrameFit, c: TrackerConfig, x: np.ndarray, g: float, scale: float) -> tuple[np.ndarray, float]:
+def facing_by_knees(fit: FrameFit, c: TrackerConfig, x: np.ndarray, g: float, scale: float,
+                    facing=None) -> tuple[np.ndarray, float]:  # fmt: skip
     """The acquired pose ``x`` (objective ``g``) or, if its knees bend backwards, the pose
     turned round (:func:`rangetrack.body.model.turn_round`: the same capsules, the other
     labels), when that, optimised, fits better and bends its knees forwards (both by at least
     ``acquisition.knees``, :func:`rangetrack.body.model.knee_flexion`).  A front-back
-    symmetric body fits both facings about equally; the knees tell them apart."""
+    symmetric body fits both facings about equally; the knees tell them apart.  With a facing
+    estimate (``facing``) its evidence counts in the comparison too."""
     knees = c.acquisition.knees
     if knee_flexion(x) > -knees:
         return x, g
     xt0 = turn_round(x)
     xt, et = fit.optimize(xt0, xt0, scale, c.acquisition.init_iterations)
     e = fit.energy(x, x, scale)
-    if et < e and knee_flexion(xt) >= knees and feasible(c, xt):
-        return xt, g + e - et
+    w = c.acquisition.facing_weight
+    gain = e - et + facing_term(facing, w, xt) - facing_term(facing, w, x)
+    if gain > 0.0 and knee_flexion(xt) >= knees and feasible(c, xt):
+        return xt, g + gain
     return x, g
 
 

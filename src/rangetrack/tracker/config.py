@@ -159,6 +159,11 @@ class AcquisitionConstants:
     pooled) against 0.930 / 0.930 at 0.6 alone.  Fitting the detections with left and right
     exchanged as well (a body seen from behind) lowered the windows to 0.848: the objective
     preferred the mirrored fit where it was wrong as often as where it was right."""
+    facing_weight: float = 1.0
+    """With ``facing``: at (re-)acquisition every start's objective G gains this x log P(its
+    left-right axis within 90 degrees of the frame's facing estimate's)
+    (:func:`rangetrack.tracker.proposals.facing_term`): the capsules fit a body and its mirror
+    image about equally."""
     detector_scale: bool = True
     """At (re-)acquisition, h fitted to the detected joints
     (:func:`rangetrack.body.fit.scale_from_joints`) is a candidate scale also when the person is
@@ -358,6 +363,14 @@ class ProposalConstants:
     test split and won 2; `full` / `aicp` 0.59 -> 0.53 at 320x240).  5 replicates, wait 0 / 2 /
     4 / 8: large tuning set 0.915 / 0.913 / 0.908 / 0.907, 64 walks 0.676 / 0.672 / 0.664 /
     0.660, tune split 0.928 / 0.928 / 0.928 / 0.927, tip_over 0.774 / 0.774 / 0.781 / 0.780."""
+    mirror_cue: float = 2.0
+    """With ``facing``: the mirror proposal (the pose turned round) comes when the facing
+    estimates' accumulated log-odds that the track faces the wrong way exceed this
+    (:func:`rangetrack.tracker.proposals.mirror_evidence`, summed over the detector's frames
+    with ``mirror_decay``)."""
+    mirror_decay: float = 0.7
+    """With ``facing``: each detector frame keeps this share of the mirror cue before adding its
+    own evidence (a leaky sum: a few frames of agreeing estimates outweigh one wrong one)."""
 
 @dataclass(frozen=True)
 class DetectorConstants:
@@ -394,6 +407,15 @@ class DetectorConstants:
     """While tracking, when at least this many joints' detections disagree with the smooth update
     (``detector.distance``), the whole body fitted to the detections is a proposal too (tune
     split: 6 and never the same, 0.929 / 0.932)."""
+    facing_confidence: float = 0.0
+    """With ``facing``: the facing estimate counts from this confidence on (the resultant length
+    of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
+    confident one neither orients the detections nor weighs in the objective."""
+    facing_weight: float = 0.0
+    """With ``facing``: the facing estimate's weight in the objective G of the frames it is made
+    on: every candidate (the smooth update too) gains ``facing_weight`` x log P(its left-right
+    axis within 90 degrees of the estimate's), so a pose turned round competes with its mirror
+    image on the estimate, not on the front-back symmetric capsules alone."""
 
 @dataclass(frozen=True)
 class ScaleConstants:
@@ -548,6 +570,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "acquisition_min_confidence": ("acquisition", "min_confidence"),
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
     "acquisition_knees": ("acquisition", "knees"),
+    "acquisition_facing_weight": ("acquisition", "facing_weight"),
     "acquisition_iterations": ("acquisition", "round_iterations"),
     "iterations": ("search", "iterations"),
     "proposal_points": ("search", "proposal_points"),
@@ -576,11 +599,15 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "walk_iterations": ("proposals", "walk_iterations"),
     "trunk_refit": ("proposals", "trunk_refit"),
     "trunk_refit_wait": ("proposals", "trunk_refit_wait"),
+    "mirror_cue": ("proposals", "mirror_cue"),
+    "mirror_decay": ("proposals", "mirror_decay"),
     "detector_every": ("detector", "every"),
     "detector_pixels": ("detector", "pixels"),
     "detection_min_confidence": ("detector", "min_confidence"),
     "detection_distance": ("detector", "distance"),
     "detection_refit": ("detector", "refit"),
+    "facing_confidence": ("detector", "facing_confidence"),
+    "facing_weight": ("detector", "facing_weight"),
     "scale_min": ("scale", "min"),
     "scale_max": ("scale", "max"),
     "scale_rate": ("scale", "rate"),
@@ -650,6 +677,17 @@ class TrackerConfig:
     (``detector.distance``)."""
     detector_model: str | None = None
     """Path of the detector's model file; None: the model shipped with rangetrack."""
+    facing: bool = False
+    """With ``detections``: the facing model (:mod:`rangetrack.detector.facing`: which way the
+    whole person faces, from every sampled pixel's vote) runs with the detector; the detections'
+    left and right are exchanged where they point against its confident estimate, every
+    candidate's objective weighs the estimate (``detector.facing_weight``), and where the
+    estimate confidently disagrees with the smooth update, the pose turned round
+    (:func:`rangetrack.body.model.turn_round`) is a proposal of its own (the mirror proposal).
+    Off by default."""
+    facing_model: str | None = None
+    """Path of the facing model file (``rangetrack train-detector --facing``); None: the one
+    shipped with rangetrack."""
     acquisition_rounds: int = 0
     """Rounds of the jump library at (re-)acquisition (part of ``jumps``; 0: off): in each, the
     acquired pose, each arm configuration of the library and the limb proposal are optimised

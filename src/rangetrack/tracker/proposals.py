@@ -28,6 +28,7 @@ from ..body import arm_proposal
 from ..body.fit import pose_from_joints
 from ..body.model import JI, LIMB_CHILDREN, RESET_ROTATIONS, BodyModel, body_frame, facing_cues, rigid_trunk
 from ..body.model import swap_sides, turn_round
+from ..detector.facing import lateral_axis
 from ..errors import InputError
 from ..joints import JOINT_INDEX, N_JOINTS
 from .config import ProposalConstants, TrackerConfig
@@ -57,6 +58,9 @@ WALK_PROPOSAL = 12
 DETECTOR_PROPOSAL = 13
 #: Proposal number of the whole body fitted to the detector's joints.
 REFIT_PROPOSAL = 14
+#: Proposal number of the pose turned round (:func:`rangetrack.body.model.turn_round`) where the
+#: facing estimate (:mod:`rangetrack.detector.facing`) confidently disagrees with the smooth update.
+MIRROR_PROPOSAL = 15
 
 #: The chains a detector proposal moves as one: a limb's joints, root first, or the head.
 DETECTOR_GROUPS: tuple[tuple[int, ...], ...] = tuple(
@@ -93,10 +97,13 @@ class ProposalState:
     trunk_wait : int, frames until the next trunk proposal may come
     hips : deque of ndarray (3,), the hips' centres of the last ``proposals.walk_frames`` frames
         (the walking direction's)
+    mirror_cue : float, the facing estimate's accumulated log-odds that the track faces the wrong
+        way (the mirror proposal's cue)
     """
 
     walk_frames: int
     toe_cue: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    mirror_cue: float = 0.0
     trunk_wait: int = 0
     hips: collections.deque = field(init=False)
 
@@ -107,6 +114,7 @@ class ProposalState:
         """A new track (an acquisition): no hips' history, no facing cue."""
         self.hips.clear()
         self.toe_cue[:] = 0.0
+        self.mirror_cue = 0.0
 
     def after_frame(self, c: TrackerConfig, x: np.ndarray, m: int) -> None:
         """The frame's pose ``x`` (J, 3), won by proposal ``m``: a trunk proposal that won may come
@@ -115,11 +123,13 @@ class ProposalState:
         turn or a reset (new labels)."""
         if m == TRUNK_PROPOSAL:
             self.trunk_wait = 0
+        if m in (MIRROR_PROPOSAL, WALK_PROPOSAL, RELABEL_PROPOSAL, RESET_PROPOSAL, REFIT_PROPOSAL):
+            self.mirror_cue = 0.0  # new labels: the evidence was against the old ones
         self.hips.append(hips_centre(x))
         p = c.proposals
         if c.jumps and p.relabel_cue is not None:
             cues = facing_cues(x)
-            if m in (RELABEL_PROPOSAL, WALK_PROPOSAL, RESET_PROPOSAL) or not cues[2] > p.relabel_upright:
+            if m in (RELABEL_PROPOSAL, WALK_PROPOSAL, RESET_PROPOSAL, MIRROR_PROPOSAL) or not cues[2] > p.relabel_upright:
                 self.toe_cue[:] = 0.0
             else:
                 self.toe_cue += p.relabel_rate * (cues[:2] - self.toe_cue)
@@ -151,6 +161,8 @@ class ProposalContext:
     detections : array-like (n, 5) or None, the detections given to ``Tracker.step``
     own_detections : ndarray (n, 5) or None, the body-part detector's, on the frames it ran
     state : ProposalState, the generators' own state (they update it)
+    facing : Facing or None, the facing estimate (:mod:`rangetrack.detector.facing`) on the frames
+        the detector ran with ``facing``, when at least ``detector.facing_confidence`` confident
     """
 
     config: TrackerConfig
@@ -165,6 +177,7 @@ class ProposalContext:
     detections: object
     own_detections: np.ndarray | None
     state: ProposalState
+    facing: object = None
 
 
 class Generator(NamedTuple):
@@ -431,6 +444,45 @@ def _detector(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Can
     return detector_candidates(x, prev, ctx.own_detections, ctx.body, ctx.scale, ctx.config)
 
 
+def facing_term(facing, weight: float, x: np.ndarray) -> float:
+    """The facing estimate's evidence for pose ``x`` (J, 3): ``weight`` x log P(its left-right axis
+    within 90 degrees of the estimate's) (at least 1e-3), 0 without an estimate."""
+    if facing is None or not weight:
+        return 0.0
+    return weight * math.log(max(facing.agreement(lateral_axis(x[:N_JOINTS])), 1e-3))
+
+
+def mirror_evidence(facing, x: np.ndarray) -> float:
+    """The facing estimate's log-odds that pose ``x`` (J, 3) faces the wrong way: log P(the
+    left-right axis against x's) / P(along it), each at least 1e-3; 0 where the estimate's classes
+    are ill-defined (x's spine within 20 degrees of the horizontal)."""
+    j = x[:N_JOINTS]
+    up = j[JOINT_INDEX["neck"]] - 0.5 * (j[JOINT_INDEX["left_hip"]] + j[JOINT_INDEX["right_hip"]])
+    if abs(up[1]) < 0.34 * max(float(np.linalg.norm(up)), 1e-9):
+        return 0.0
+    a = min(max(facing.agreement(lateral_axis(j)), 1e-3), 1.0 - 1e-3)
+    return math.log((1.0 - a) / a)
+
+
+def _mirror(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Candidate]:
+    """The mirror proposal: on frames with a facing estimate the state's cue (a leaky sum of
+    :func:`mirror_evidence` of the smooth update, rate ``proposals.mirror_decay``) takes the
+    frame's evidence; when it exceeds ``proposals.mirror_cue``, the smooth update turned round
+    (:func:`rangetrack.body.model.turn_round`; x_prior the previous pose turned round), its
+    log P(m) log P(m = 0) plus the cue (the same capsules in space, the other labels: the facing
+    evidence decides between them, the objective against anything else).  Side effect: a
+    proposal halves the cue (a win restarts it, :meth:`ProposalState.after_frame`)."""
+    p = ctx.config.proposals
+    st = ctx.state
+    if ctx.facing is not None:
+        st.mirror_cue = p.mirror_decay * st.mirror_cue + mirror_evidence(ctx.facing, x)
+    if st.mirror_cue <= p.mirror_cue:
+        return []
+    cue = st.mirror_cue
+    st.mirror_cue *= 0.5
+    return [Candidate(MIRROR_PROPOSAL, turn_round(x), turn_round(prev), ctx.log_p0 + cue)]
+
+
 def _proposal_budget(c: TrackerConfig, m: int) -> tuple[int, int]:
     return c.search.proposal_iterations, c.search.proposal_check_iteration
 
@@ -458,4 +510,7 @@ GENERATORS = (
     # the whole-body refit starts far from the data, like the reset
     Generator("detector", (DETECTOR_PROPOSAL, REFIT_PROPOSAL), lambda c: c.detections, _detector,
               lambda c, m: _reset_budget(c, m) if m == REFIT_PROPOSAL else _proposal_budget(c, m)),
+    # turned round, like the walk's: no early check
+    Generator("mirror", (MIRROR_PROPOSAL,), lambda c: c.detections and c.facing, _mirror,
+              lambda c, m: (c.proposals.walk_iterations, -1)),
 )

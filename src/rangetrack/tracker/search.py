@@ -17,7 +17,7 @@ from ..body import trunk_twist
 from ..body.model import hip_extension
 from .config import TrackerConfig
 from .optimiser import FrameFit
-from .proposals import GENERATORS, N_PROPOSALS, Candidate, Generator, ProposalContext
+from .proposals import GENERATORS, N_PROPOSALS, Candidate, Generator, ProposalContext, facing_term
 
 
 class JumpPriors(NamedTuple):
@@ -55,16 +55,21 @@ class Searcher:
         """The frame's pose (J, 3), objective G and winning proposal number, from the previous
         pose ``prev`` at scale h: the smooth update, then every generator's candidates (in the
         table's order: some read or update the state they own, ``ctx.state``) and the best of all
-        (:func:`best_candidate`); ``timings["proposals"]`` is the time of the candidates, when any."""
+        (:func:`best_candidate`); ``timings["proposals"]`` is the time of the candidates, when any.
+        On a frame with a facing estimate (``ctx.facing``) every pose's G has its evidence
+        (:func:`.proposals.facing_term`)."""
         x, e = fit.optimize(prev, prev, scale, self.config.search.iterations)
-        g0 = -e + self.priors.log_p0
+        facing = ctx.facing
+        bonus = None if facing is None or not self.config.detector.facing_weight else (
+            lambda xm: facing_term(facing, self.config.detector.facing_weight, xm))
+        g0 = -e + self.priors.log_p0 + (0.0 if bonus is None else bonus(x))
         tp = perf_counter()
         candidates = []
         for g in self.generators:
             candidates += g.candidates(ctx, x, prev)
         if not candidates:
             return x, g0, 0
-        best = best_candidate(fit, self.config, self.budgets, candidates, x, prev, g0, scale)
+        best = best_candidate(fit, self.config, self.budgets, candidates, x, prev, g0, scale, bonus)
         timings["proposals"] = perf_counter() - tp
         return best
 
@@ -82,7 +87,7 @@ def feasible(c: TrackerConfig, x: np.ndarray) -> bool:
 
 
 def best_candidate(fit: FrameFit, c: TrackerConfig, budgets: dict, candidates: list[Candidate], x: np.ndarray,
-                   prev: np.ndarray, g0: float, scale: float) -> tuple[np.ndarray, float, int]:
+                   prev: np.ndarray, g0: float, scale: float, bonus=None) -> tuple[np.ndarray, float, int]:
     """The frame's best pose, objective G and proposal number among the smooth update ``x``
     (objective ``g0``, from the previous pose ``prev``; its correspondences the last computed)
     and ``candidates``, each optimised for its proposal's budget (``budgets``: m -> (iterations,
@@ -90,7 +95,8 @@ def best_candidate(fit: FrameFit, c: TrackerConfig, budgets: dict, candidates: l
 
     Proposals are optimised on a subsample (at most ``search.proposal_points``), then scored on
     all points; one still far worse than the smooth update after a few iterations is dropped
-    there (``search.proposal_abort_margin``)."""
+    there (``search.proposal_abort_margin``).  ``bonus``: None or a callable, pose (J, 3) -> a
+    term every candidate's G gains (the facing evidence; ``g0`` has it already)."""
     s = c.search
     fd = fit.fd
     fit = fit.untimed()
@@ -108,7 +114,7 @@ def best_candidate(fit: FrameFit, c: TrackerConfig, budgets: dict, candidates: l
         if not np.isfinite(e_sub):
             continue
         em = fit.energy(xm, prior, scale)
-        g = -em + logp
+        g = -em + logp + (0.0 if bonus is None else bonus(xm))
         ok = feasible(c, xm)
         if (ok, g) > (best_ok, best_g):
             best_x, best_g, best_m, best_ok = xm, g, m, ok

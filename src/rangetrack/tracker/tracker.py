@@ -22,6 +22,7 @@ from ..body.model import BodyModel, facing_cues
 from ..body.shape import BodyShape
 from ..camera import Intrinsics
 from ..detector import Detector, DetectorModel, load_model
+from ..detector.facing import default_facing_path
 from ..errors import InputError
 from ..io import Sequence, Track
 from ..joints import N_JOINTS
@@ -62,7 +63,9 @@ class Pose:
     scale : float, the body scale h
     proposal : int, the winning proposal (0 smooth motion, 1-6 arm jumps, 7 reset, 8 detections,
         9 the data-driven limb proposal, 10 the legs' or the arms' sides exchanged, 11 the rigid
-        reference trunk, 12 the body turned round to face where it walks)
+        reference trunk, 12 the body turned round to face where it walks, 13 a limb moved onto the
+        body-part detector's joints, 14 the whole body fitted to them, 15 the body turned round to
+        agree with the facing estimate)
     objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
     lost : bool, no foreground: the pose was held from the previous frame
     timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
@@ -117,8 +120,11 @@ class Tracker:
         self._limbs = Limbs(self.body, self._optimiser.radii)
         self._searcher = Searcher(config)
         self._scale_links = ScaleLinks(self.body)
+        facing = detector_model(config.facing_model or str(default_facing_path())) if config.facing else None
         self._detector = (Detector(detector_model(config.detector_model), self.intrinsics,
-                                   target_pixels=config.detector.pixels) if config.detections else None)
+                                   target_pixels=config.detector.pixels, facing=facing,
+                                   facing_confidence=config.detector.facing_confidence)
+                          if config.detections else None)  # fmt: skip
         self._shape = ShapeStage(self.body, config, self._optimiser, self.intrinsics)
         self._joint_states = JointStates()
         self._front = FrontOcclusion()
@@ -226,14 +232,23 @@ class Tracker:
         state, confidence = self._joint_states.update(x, self._scale, fd.inside, fd.depth_mm, self.intrinsics)
         return Pose(x[:N_JOINTS].copy(), x.copy(), self._scale, m, float(g), False, timings, state, confidence)
 
+    def _facing(self, own: np.ndarray | None):
+        """The detector's facing estimate of the frame, on the frames it ran with a facing model
+        and when at least ``detector.facing_confidence`` confident; None otherwise."""
+        if own is None or self._detector is None or self._detector.facing is None:
+            return None
+        f = self._detector.facing
+        return f if f.confidence >= self.config.detector.facing_confidence else None
+
     def _acquire(self, fd: FrameData, own: np.ndarray | None, stage: dict | None) -> Acquired:
         """:func:`.acquisition.acquire` on the frame with the shape stage's geometry (with a known
         shape, the prototype's too: :meth:`.shape.ShapeStage.acquire`)."""
+        facing = self._facing(own)
 
         def with_geometry(geometry) -> Acquired:
             fit = FrameFit(self._optimiser, fd, geometry, stage)
             return acquire(fit, self.config, self.body, self._placer, own, self._searcher.priors, self._limbs,
-                           self._cut_in_front)
+                           self._cut_in_front, facing)
 
         return self._shape.acquire(with_geometry, len(fd.points))
 
@@ -266,7 +281,7 @@ class Tracker:
         scale = self._scale
         return ProposalContext(self.config, self.body, fit, scale, self._frame, priors.log_p0, priors.log_pm,
                                lambda orientation: self._placer.reset_on(fit.fd, scale, orientation), self._limbs,
-                               detections, own, self._proposals)
+                               detections, own, self._proposals, self._facing(own))
 
 
 def warm_up(config: TrackerConfig, intrinsics: Intrinsics, depth_mm: np.ndarray, mask: np.ndarray) -> None:
