@@ -53,11 +53,9 @@ def run(args) -> int:
     frames = _int("--frames", args.frames, 1)
     jobs = jobs_from_args(args)
     seed = _int("--seed", args.seed, 0)
-    from ..detector import facing as facing_mod
-
     if args.body is None:
         args.body = "mesh" if args.facing else "primitives"
-    config = facing_mod.facing_config() if args.facing else TrainConfig()
+    config = TrainConfig()
     if args.trees is not None:
         config = dataclasses.replace(config, trees=_int("--trees", args.trees, 1))
     if args.depth is not None:
@@ -82,20 +80,52 @@ def run(args) -> int:
 
     from tqdm import tqdm
 
+    if args.facing:
+        return _train_facing(args, frames, seed, jobs)
     # chunks of about 250 frames, a whole number per tree, rendered by --jobs worker processes
     n_chunks = config.trees * max(1, round(frames / (250 * config.trees)))
     sizes = tuple(frames // n_chunks + (c < frames % n_chunks) for c in range(n_chunks))
     t0 = time.perf_counter()
     with tqdm(total=frames, desc="training frames", unit="frame", disable=not show_progress(args)) as bar:
-        chunk = facing_mod.facing_chunk if args.facing else dataset_chunk
-        names = facing_mod.CLASS_NAMES if args.facing else labels.PART_NAMES
-        meta = {"frames_seed": seed, "body": args.body, "kind": "facing" if args.facing else "parts"}
-        model = train_model(functools.partial(chunk, sizes=sizes, seed=seed, body=args.body), n_chunks,
-                            names, config, seed=seed, meta=meta,
+        model = train_model(functools.partial(dataset_chunk, sizes=sizes, seed=seed, body=args.body), n_chunks,
+                            labels.PART_NAMES, config, seed=seed, meta={"frames_seed": seed, "body": args.body},
                             log=bar.write, workers=jobs,
                             on_chunk=bar.update)  # fmt: skip
     save_model(model, args.output)
     f = model.forest
     say(args, f"{args.output}: {f.n_trees} trees, {f.left.shape[0]} nodes, {f.n_leaves} leaves, "
           f"{frames} frames, trained in {time.perf_counter() - t0:.0f} s")  # fmt: skip
+    return 0
+
+
+def _train_facing(args, frames: int, seed: int, jobs: int) -> int:
+    """``--facing``: the facing model (:func:`rangetrack.detector.facing.facing_pixel_set`, then
+    :func:`~rangetrack.detector.facing.fit_facing`)."""
+    import dataclasses
+
+    from tqdm import tqdm
+
+    from ..detector.facing import FacingTrainConfig, facing_pixel_set, fit_facing
+    from ..detector.model import save_model
+
+    cfg = FacingTrainConfig()
+    if args.trees is not None:
+        cfg = dataclasses.replace(cfg, trees=_int("--trees", args.trees, 1))
+    if args.depth is not None:
+        cfg = dataclasses.replace(cfg, depth=_int("--depth", args.depth, 1))
+    t0 = time.perf_counter()
+    with tqdm(total=frames, desc="training frames", unit="frame", disable=not show_progress(args)) as bar:
+        pool, features, labels = facing_pixel_set(frames, seed, cfg, workers=jobs, body=args.body,
+                                                  on_chunk=bar.update)  # fmt: skip
+    if len(labels) == 0:
+        raise InputError("--frames", "no training anchors, expected frames showing a person")
+    t1 = time.perf_counter()
+    model = fit_facing(pool, features, labels, cfg, seed,
+                       {"frames": frames, "frames_seed": seed, "body": args.body,
+                        "render_seconds": round(t1 - t0, 1)})  # fmt: skip
+    model.meta["fit_seconds"] = round(time.perf_counter() - t1, 1)
+    save_model(model, args.output)
+    f = model.forest
+    say(args, f"{args.output}: facing model, {f.n_trees} trees, {f.left.shape[0]} nodes, {len(labels)} anchors of "
+              f"{frames} frames, trained in {time.perf_counter() - t0:.0f} s")  # fmt: skip
     return 0

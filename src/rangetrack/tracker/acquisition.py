@@ -14,11 +14,12 @@ from typing import NamedTuple
 import numpy as np
 
 from ..body.fit import pose_from_joints, scale_from_joints
-from ..body.model import JI, BodyModel, knee_flexion, turn_round
+from ..body.model import BodyModel, knee_flexion, turn_round
 from .config import AcquisitionConstants, DetectorConstants, TrackerConfig
 from .optimiser import FrameFit
 from .placement import Placer
-from .proposals import N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, facing_term, limb_starts
+from .proposals import (N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, facing_logit, facing_term,
+                        limb_starts)
 from .scale import silhouette_scales
 from .search import JumpPriors, feasible
 
@@ -57,19 +58,22 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
     (several candidate scales) is also placed tipped (``acquisition.truncated_pitches_deg``) and
     seated (``acquisition.truncated_seated_pitches_deg``).  ``facing``: the frame's facing estimate
     (:class:`rangetrack.detector.facing.Facing`, with ``facing``) or None; with it every start's G
-    has its evidence (:func:`.proposals.facing_term`), a start whose left-right axis points
-    against it is tried turned round as well, and the reset pose upside down as well where the
-    estimate says so (more likely than not)."""
+    has its evidence (:func:`.proposals.facing_term`), a start whose facing the estimate gives at
+    most ``acquisition.facing_turn`` (calibrated, :func:`.proposals.facing_logit`) is tried turned
+    round as well, and the reset pose
+    upside down as well where the estimate says so (more likely than not)."""
     a = c.acquisition
 
+    gain = c.detector.facing_gain
+    turn_below = math.log(a.facing_turn / (1.0 - a.facing_turn))
+
     def oriented(x0: np.ndarray) -> list[np.ndarray]:
-        if facing is None or facing.agreement(x0[[JI["left_shoulder"], JI["left_hip"]]].sum(0)
-                                              - x0[[JI["right_shoulder"], JI["right_hip"]]].sum(0)) >= 0.5:
+        if facing is None or not facing_logit(facing, gain, x0) <= turn_below:
             return [x0]
         return [x0, turn_round(x0)]
 
     def bonus(x: np.ndarray) -> float:
-        return facing_term(facing, a.facing_weight, x)
+        return facing_term(facing, a.facing_weight, gain, x)
 
     fd = fit.fd
     # h from the silhouette's metric height (the person may have changed); several placements
@@ -143,8 +147,8 @@ def facing_by_knees(fit: FrameFit, c: TrackerConfig, x: np.ndarray, g: float, sc
     xt0 = turn_round(x)
     xt, et = fit.optimize(xt0, xt0, scale, c.acquisition.init_iterations)
     e = fit.energy(x, x, scale)
-    w = c.acquisition.facing_weight
-    gain = e - et + facing_term(facing, w, xt) - facing_term(facing, w, x)
+    w, k = c.acquisition.facing_weight, c.detector.facing_gain
+    gain = e - et + facing_term(facing, w, k, xt) - facing_term(facing, w, k, x)
     if gain > 0.0 and knee_flexion(xt) >= knees and feasible(c, xt):
         return xt, g + gain
     return x, g

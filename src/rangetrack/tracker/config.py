@@ -160,10 +160,13 @@ class AcquisitionConstants:
     exchanged as well (a body seen from behind) lowered the windows to 0.848: the objective
     preferred the mirrored fit where it was wrong as often as where it was right."""
     facing_weight: float = 1.0
-    """With ``facing``: at (re-)acquisition every start's objective G gains this x log P(its
-    left-right axis within 90 degrees of the frame's facing estimate's)
-    (:func:`rangetrack.tracker.proposals.facing_term`): the capsules fit a body and its mirror
-    image about equally."""
+    """With ``facing``: at (re-)acquisition every start's objective G gains this x half the frame's
+    facing estimate's calibrated log-odds for it (:func:`rangetrack.tracker.proposals.facing_term`):
+    the capsules fit a body and its mirror image about equally."""
+    facing_turn: float = 0.35
+    """With ``facing``: at (re-)acquisition a start (the reset pose's placements, the detections'
+    fits) whose facing the estimate gives at most this probability (calibrated by
+    ``detector.facing_gain``) is tried turned round as well (:func:`rangetrack.body.model.turn_round`)."""
     detector_scale: bool = True
     """At (re-)acquisition, h fitted to the detected joints
     (:func:`rangetrack.body.fit.scale_from_joints`) is a candidate scale also when the person is
@@ -366,7 +369,7 @@ class ProposalConstants:
     mirror_cue: float = 2.0
     """With ``facing``: the mirror proposal (the pose turned round) comes when the facing
     estimates' accumulated log-odds that the track faces the wrong way exceed this
-    (:func:`rangetrack.tracker.proposals.mirror_evidence`, summed over the detector's frames
+    (minus :func:`rangetrack.tracker.proposals.facing_logit`, summed over the detector's frames
     with ``mirror_decay``)."""
     mirror_decay: float = 0.7
     """With ``facing``: each detector frame keeps this share of the mirror cue before adding its
@@ -411,11 +414,20 @@ class DetectorConstants:
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
     confident one neither orients the detections nor weighs in the objective."""
+    facing_gain: float = 9.0
+    """With ``facing``: the facing estimate's log-odds that a pose faces the right way rather than
+    its mirror image are this times the logit of the pooled probability that its left-right axis
+    lies within 90 degrees of the estimate's (:func:`rangetrack.tracker.proposals.facing_logit`):
+    the pooled distribution of the anchors' broad leaves is under-confident.  Calibrated on the
+    tune split (mesh bodies, the 19 sequences with the 4 facing ones, every fifth frame with the
+    body upright or upside down, 1049 frames, the estimate on the right side in 0.722 of them):
+    the maximum-likelihood gain 8.9."""
     facing_weight: float = 0.0
     """With ``facing``: the facing estimate's weight in the objective G of the frames it is made
-    on: every candidate (the smooth update too) gains ``facing_weight`` x log P(its left-right
-    axis within 90 degrees of the estimate's), so a pose turned round competes with its mirror
-    image on the estimate, not on the front-back symmetric capsules alone."""
+    on, while tracking: every candidate (the smooth update too) gains ``facing_weight`` x half
+    its calibrated log-odds (``facing_gain``), so a pose turned round competes with its mirror
+    image on the estimate, not on the front-back symmetric capsules alone.  0: the estimate
+    counts only through the mirror proposal's accumulated evidence (``proposals.mirror_cue``)."""
 
 @dataclass(frozen=True)
 class ScaleConstants:
@@ -571,6 +583,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
     "acquisition_knees": ("acquisition", "knees"),
     "acquisition_facing_weight": ("acquisition", "facing_weight"),
+    "acquisition_facing_turn": ("acquisition", "facing_turn"),
     "acquisition_iterations": ("acquisition", "round_iterations"),
     "iterations": ("search", "iterations"),
     "proposal_points": ("search", "proposal_points"),
@@ -608,6 +621,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "detection_refit": ("detector", "refit"),
     "facing_confidence": ("detector", "facing_confidence"),
     "facing_weight": ("detector", "facing_weight"),
+    "facing_gain": ("detector", "facing_gain"),
     "scale_min": ("scale", "min"),
     "scale_max": ("scale", "max"),
     "scale_rate": ("scale", "rate"),

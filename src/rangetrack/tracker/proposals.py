@@ -444,29 +444,31 @@ def _detector(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Can
     return detector_candidates(x, prev, ctx.own_detections, ctx.body, ctx.scale, ctx.config)
 
 
-def facing_term(facing, weight: float, x: np.ndarray) -> float:
-    """The facing estimate's evidence for pose ``x`` (J, 3): ``weight`` x log P(its left-right axis
-    within 90 degrees of the estimate's) (at least 1e-3), 0 without an estimate."""
-    if facing is None or not weight:
+def facing_logit(facing, gain: float, x: np.ndarray) -> float:
+    """The facing estimate's calibrated log-odds that pose ``x`` (J, 3) faces the right way rather
+    than its mirror image: ``gain`` x logit P(x's left-right axis within 90 degrees of the
+    estimate's), that probability clipped to [1e-3, 1 - 1e-3]; 0 without an estimate or where the
+    estimate's classes are ill-defined (x's spine within 20 degrees of the horizontal)."""
+    if facing is None:
         return 0.0
-    return weight * math.log(max(facing.agreement(lateral_axis(x[:N_JOINTS])), 1e-3))
-
-
-def mirror_evidence(facing, x: np.ndarray) -> float:
-    """The facing estimate's log-odds that pose ``x`` (J, 3) faces the wrong way: log P(the
-    left-right axis against x's) / P(along it), each at least 1e-3; 0 where the estimate's classes
-    are ill-defined (x's spine within 20 degrees of the horizontal)."""
     j = x[:N_JOINTS]
     up = j[JOINT_INDEX["neck"]] - 0.5 * (j[JOINT_INDEX["left_hip"]] + j[JOINT_INDEX["right_hip"]])
     if abs(up[1]) < 0.34 * max(float(np.linalg.norm(up)), 1e-9):
         return 0.0
     a = min(max(facing.agreement(lateral_axis(j)), 1e-3), 1.0 - 1e-3)
-    return math.log((1.0 - a) / a)
+    return gain * math.log(a / (1.0 - a))
+
+
+def facing_term(facing, weight: float, gain: float, x: np.ndarray) -> float:
+    """The facing evidence in pose ``x``'s objective: ``weight`` x half its :func:`facing_logit`
+    (so a pose and its mirror image differ by ``weight`` x the log-odds)."""
+    return 0.5 * weight * facing_logit(facing, gain, x) if weight else 0.0
 
 
 def _mirror(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Candidate]:
-    """The mirror proposal: on frames with a facing estimate the state's cue (a leaky sum of
-    :func:`mirror_evidence` of the smooth update, rate ``proposals.mirror_decay``) takes the
+    """The mirror proposal: on frames with a facing estimate the state's cue (a leaky sum of the
+    estimate's log-odds that the smooth update faces the wrong way, minus its
+    :func:`facing_logit`; rate ``proposals.mirror_decay``) takes the
     frame's evidence; when it exceeds ``proposals.mirror_cue``, the smooth update turned round
     (:func:`rangetrack.body.model.turn_round`; x_prior the previous pose turned round), its
     log P(m) log P(m = 0) plus the cue (the same capsules in space, the other labels: the facing
@@ -475,7 +477,7 @@ def _mirror(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Candi
     p = ctx.config.proposals
     st = ctx.state
     if ctx.facing is not None:
-        st.mirror_cue = p.mirror_decay * st.mirror_cue + mirror_evidence(ctx.facing, x)
+        st.mirror_cue = p.mirror_decay * st.mirror_cue - facing_logit(ctx.facing, ctx.config.detector.facing_gain, x)
     if st.mirror_cue <= p.mirror_cue:
         return []
     cue = st.mirror_cue

@@ -61,7 +61,7 @@ class Searcher:
         x, e = fit.optimize(prev, prev, scale, self.config.search.iterations)
         facing = ctx.facing
         bonus = None if facing is None or not self.config.detector.facing_weight else (
-            lambda xm: facing_term(facing, self.config.detector.facing_weight, xm))
+            lambda xm: facing_term(facing, self.config.detector.facing_weight, self.config.detector.facing_gain, xm))
         g0 = -e + self.priors.log_p0 + (0.0 if bonus is None else bonus(x))
         tp = perf_counter()
         candidates = []
