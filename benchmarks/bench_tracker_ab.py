@@ -1,7 +1,8 @@
 """Speed of the tracker at two versions of the code, alternating in one run: old against new.
 
 Usage: ``python benchmarks/bench_tracker_ab.py OLD_SRC [SET_DIR] [--rounds 6] [--frames 120]
-[--sequences 4] [--resolution 320x240] [--variants full aicp]``
+[--sequences 4] [--resolution 320x240] [--variants full aicp] [--new-set FIELD=VALUE ...]``
+(``--new-set``: configuration changes for the new code's runs only, e.g. ``facing=True``)
 
 ``OLD_SRC`` is the ``src`` folder of another checkout (``git worktree add --detach /tmp/old
 BASE`` then ``/tmp/old/src``); the new code is this checkout's ``src``.  Each round times both,
@@ -46,8 +47,11 @@ def child(args) -> None:
     seqs = [resample(s, size) for s in load_set(args.set_dir, args.sequences, args.frames)]
     first = seqs[0].frame(0)
     out = {"code": str(Path(rangetrack.__file__).parents[1]), "frames": sum(map(len, seqs))}
+    from _fields import parse_set  # noqa: PLC0415
+
+    changes = parse_set(args.set)
     for name in args.variants:
-        cfg = TrackerConfig.preset(name)
+        cfg = TrackerConfig.preset(name).with_(**changes)
         warm_up(cfg, seqs[0].intrinsics, first.depth_mm, first.mask)
         fps_of(seqs[:1], cfg)  # (a first pass: the caches, the detector's model)
         out[name] = fps_of(seqs, cfg)[0]
@@ -63,6 +67,9 @@ def main() -> int:
     ap.add_argument("--sequences", type=int, default=4)
     ap.add_argument("--resolution", default="320x240")
     ap.add_argument("--variants", nargs="+", default=["full", "aicp"])
+    ap.add_argument("--new-set", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="configuration changes for the new code's runs only (e.g. facing=True)")
+    ap.add_argument("--set", nargs="*", default=[], help=argparse.SUPPRESS)
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -80,7 +87,8 @@ def main() -> int:
         order = ("old", "new") if r % 2 == 0 else ("new", "old")
         for side in order:
             env = dict(os.environ, PYTHONPATH=os.pathsep.join([sides[side], str(HERE)]))
-            res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+            extra = ["--set", *args.new_set] if side == "new" and args.new_set else []
+            res = subprocess.run(cmd + extra, env=env, capture_output=True, text=True, check=True)
             row = json.loads(res.stdout.strip().splitlines()[-1])
             if Path(row["code"]).resolve() != Path(sides[side]).resolve():
                 raise SystemExit(f"the {side} child ran the code of {row['code']}, expected {sides[side]}")

@@ -53,6 +53,17 @@ def test_train_detector_command(tmp_path, capsys):
     assert main(["train-detector", "--out", str(out), "--frames", "1", "--trees", "3"]) == 2
 
 
+def test_train_detector_facing_command(tmp_path):
+    from rangetrack.detector.facing import CLASS_NAMES, is_facing_model
+
+    out = tmp_path / "f.npz"
+    assert main(["train-detector", "--facing", "--out", str(out), "--frames", "16", "--trees", "2", "--depth", "4",
+                 "--jobs", "1", "-q"]) == 0  # fmt: skip
+    model = load_model(out)
+    assert is_facing_model(model) and model.part_names == CLASS_NAMES and model.meta["kind"] == "facing"
+    assert model.meta["body"] == "mesh" and model.forest.n_trees == 2
+
+
 def test_facing_camera_in_any_roll():
     from rangetrack.detector.train import facing_camera
     from rangetrack.joints import JOINT_INDEX

@@ -32,10 +32,10 @@ def turned_wave():
     return make_sequence("wave", frames=70, seed=11, yaw_deg=120.0)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 16: the shipped detector takes a body seen from behind for one "
-                   "seen from the front (front and back of the synthetic body alike): the whole body fitted to "
-                   "its detections wins the acquisition with left and right exchanged, 0.20 of joints within "
-                   "10 cm; fitting the exchanged detections too does not help, the objective cannot tell them apart")
+@pytest.mark.xfail(strict=True, reason="issues 16, 25: the shipped detector takes a body seen from behind for one "
+                   "seen from the front: the whole body fitted to its detections wins the acquisition with left and "
+                   "right exchanged, 0.20 of joints within 10 cm. With TrackerConfig.facing and the facing model of "
+                   "docs/detector.md (not shipped: the mesh test split was worse with it) 0.953 (mesh body 0.933)")
 def test_mid_motion_turned_away_is_acquired_within_five_frames(turned_wave):
     seq = turned_wave
     start = 50
@@ -51,8 +51,10 @@ def hand_stand():
     return make_sequence("hand_stand", frames=150, seed=12)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 16: the shipped detector's proposals of an upside-down body do not "
-                   "fit better than the reset's; 0.15 of joints within 10 cm")
+@pytest.mark.xfail(strict=True, reason="issues 16, 25: the shipped detector's proposals of an upside-down body do "
+                   "not fit better than the reset's; 0.15 of joints within 10 cm. With TrackerConfig.facing and the "
+                   "facing model of docs/detector.md (not shipped) 0.96: the reset pose is tried upside down where "
+                   "the estimate says so (a mesh body 0.35)")
 def test_upside_down_body_is_acquired(hand_stand):
     seq = hand_stand
     head, feet = JOINT_INDEX["head"], [JOINT_INDEX["left_foot"], JOINT_INDEX["right_foot"]]

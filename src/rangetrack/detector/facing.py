@@ -213,3 +213,131 @@ def oriented_detections(det: np.ndarray, facing: Facing, min_confidence: float) 
     if facing.agreement(lat) < 0.5:
         return swap_detections(det), True
     return det, False
+
+
+@dataclass(frozen=True)
+class FacingTrainConfig:
+    """How a facing model is trained (:func:`facing_pixel_set`, :func:`fit_facing`).
+
+    Attributes
+    ----------
+    trees : int, trees of the forest, each fitted on a bootstrap sample of every frame's anchors
+    depth : int, maximum tree depth
+    min_samples_leaf : int, anchors per leaf at least
+    features : int, candidate features (random offset pairs, one pool for every tree)
+    max_features : int, features tried at each split
+    anchors : int, anchors sampled per frame at most
+    kind : "extra" (random thresholds) or "random" (the best thresholds)
+    reach_m : float, metres on the body: half of the offsets within this half side, the rest
+        within a third of it (from the body's centre: the head, the feet)
+    unary_fraction : float, share of features with v = 0
+    """
+
+    trees: int = 8
+    depth: int = 18
+    min_samples_leaf: int = 5
+    features: int = 1200
+    max_features: int = 60
+    anchors: int = 12
+    kind: str = "extra"
+    reach_m: float = 1.1
+    unary_fraction: float = 0.5
+
+
+def _train_config(cfg: FacingTrainConfig):
+    from .train import TrainConfig
+
+    return TrainConfig(trees=1, per_part=cfg.anchors, reach_m=cfg.reach_m, unary_fraction=cfg.unary_fraction,
+                       away_weight=1.0, k_votes=1)  # fmt: skip
+
+
+def facing_frames(frames):
+    """Training frames relabelled for the facing model: the anchors (:func:`anchor_pixels` of the
+    person's pixels with a reading) carry the frame's :func:`facing_class`, every other pixel
+    none (255), and so do all pixels of a frame whose class is ill-defined."""
+    from dataclasses import replace
+
+    for fr in frames:
+        c = facing_class(fr.joints_cam)
+        parts = np.full(fr.parts.shape, 255, np.uint8)
+        rows, cols = np.nonzero(fr.mask & (fr.depth_mm > 0))
+        if c >= 0 and len(rows):
+            px = np.stack([rows, cols], axis=1)
+            a = anchor_pixels(px, fr.depth_mm[rows, cols] / 1000.0, fr.intrinsics.fx)
+            parts[a[:, 0], a[:, 1]] = c
+        yield replace(fr, parts=parts)
+
+
+def facing_chunk(chunk: int, sizes, seed: int, body: str = "mesh"):
+    """:func:`.train.dataset_chunk` relabelled by :func:`facing_frames` (picklable, for workers)."""
+    from .train import dataset_chunk
+
+    return facing_frames(dataset_chunk(chunk, sizes, seed, body))
+
+
+def facing_pixel_set(n_frames: int, seed: int, cfg: FacingTrainConfig = FacingTrainConfig(), workers: int = 2,
+                     body: str = "mesh", on_chunk=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The anchors' features and classes of ``n_frames`` training frames (:func:`.dataset.training_frames`
+    of ``body``, seed ``seed``), rendered in chunks of about 250 frames by ``workers`` processes
+    (0: in this one); ``on_chunk`` is given each chunk's number of frames.
+
+    Returns
+    -------
+    pool : ndarray (F, 4) float32, the features' offsets, pixel·metres at the default fx_ref
+    features : ndarray (N, F) float32, metres
+    labels : ndarray (N,) uint8, facing classes
+    """
+    import functools
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .features import random_offsets
+    from .train import _chunk_set, _Inline
+
+    tc = _train_config(cfg)
+    pool_ss, chunk_ss = np.random.SeedSequence(int(seed)).spawn(2)
+    pool = random_offsets(cfg.features, np.random.default_rng(pool_ss), cfg.reach_m, tc.fx_ref, cfg.unary_fraction)
+    n_chunks = max(1, round(n_frames / 250))
+    sizes = tuple(n_frames // n_chunks + (c < n_frames % n_chunks) for c in range(n_chunks))
+    frames = functools.partial(facing_chunk, sizes=sizes, seed=seed, body=body)
+    seeds = chunk_ss.spawn(n_chunks)
+    # forkserver, not fork: a forked child of a process that ran OpenCV's threads can hang
+    ex = (ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("forkserver")) if workers > 0
+          else _Inline())  # fmt: skip
+    feats, labels = [], []
+    with ex:
+        futures = [ex.submit(_chunk_set, frames, c, pool, tc, len(CLASS_NAMES), seeds[c]) for c in range(n_chunks)]
+        for f in futures:
+            data, count = f.result()
+            feats.append(data.features)
+            labels.append(data.labels)
+            if on_chunk:
+                on_chunk(count)
+    return pool, np.concatenate(feats), np.concatenate(labels)
+
+
+def fit_facing(pool: np.ndarray, features: np.ndarray, labels: np.ndarray, cfg: FacingTrainConfig = FacingTrainConfig(),
+               seed: int = 0, meta: dict | None = None):  # fmt: skip
+    """A facing model (:class:`.model.DetectorModel`, ``meta["kind"] == "facing"``) fitted with
+    scikit-learn on anchors' ``features`` (N, F) and ``labels`` (N,) of the offsets ``pool`` (F, 4)."""
+    import datetime
+    from dataclasses import asdict
+
+    from sklearn.ensemble import ExtraTreesClassifier, RandomForestClassifier
+
+    from ..joints import JOINT_NAMES
+    from .forest import forest_from_sklearn
+    from .model import DetectorModel
+
+    tc = _train_config(cfg)
+    cls = {"extra": ExtraTreesClassifier, "random": RandomForestClassifier}[cfg.kind]
+    est = cls(n_estimators=cfg.trees, max_depth=cfg.depth, min_samples_leaf=cfg.min_samples_leaf,
+              max_features=cfg.max_features, bootstrap=True, random_state=int(seed), n_jobs=1).fit(features, labels)  # fmt: skip
+    forest = forest_from_sklearn(est.estimators_, [pool] * cfg.trees, len(CLASS_NAMES), 1)
+    info = dict(asdict(cfg), seed=int(seed), anchors_total=int(len(labels)), anchor_radius_m=ANCHOR_RADIUS_M,
+                min_anchors=MIN_ANCHORS, date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                **(meta or {}))  # fmt: skip
+    info["forest_kind"], info["kind"] = cfg.kind, "facing"
+    return DetectorModel(forest=forest, part_names=CLASS_NAMES, joint_names=JOINT_NAMES, fx_ref=tc.fx_ref,
+                         background=tc.background, vote_lengths=np.full(len(JOINT_NAMES), tc.vote_length_m),
+                         bandwidth=tc.bandwidth, confidence_scale=tc.confidence_scale, meta=info)  # fmt: skip

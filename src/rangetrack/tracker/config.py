@@ -163,7 +163,7 @@ class AcquisitionConstants:
     """With ``facing``: at (re-)acquisition every start's objective G gains this x half the frame's
     facing estimate's calibrated log-odds for it (:func:`rangetrack.tracker.proposals.facing_term`):
     the capsules fit a body and its mirror image about equally."""
-    facing_turn: float = 0.35
+    facing_turn: float = 0.2
     """With ``facing``: at (re-)acquisition a start (the reset pose's placements, the detections'
     fits) whose facing the estimate gives at most this probability (calibrated by
     ``detector.facing_gain``) is tried turned round as well (:func:`rangetrack.body.model.turn_round`)."""

@@ -447,13 +447,14 @@ def _detector(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Can
 def facing_logit(facing, gain: float, x: np.ndarray) -> float:
     """The facing estimate's calibrated log-odds that pose ``x`` (J, 3) faces the right way rather
     than its mirror image: ``gain`` x logit P(x's left-right axis within 90 degrees of the
-    estimate's), that probability clipped to [1e-3, 1 - 1e-3]; 0 without an estimate or where the
-    estimate's classes are ill-defined (x's spine within 20 degrees of the horizontal)."""
+    estimate's), that probability clipped to [1e-3, 1 - 1e-3]; 0 without an estimate or unless x
+    is upright (its spine within 45 degrees of the image's up: lying, the estimate's classes are
+    ill-defined, and upside down it is right in too few frames, ``docs/detector.md``)."""
     if facing is None:
         return 0.0
     j = x[:N_JOINTS]
     up = j[JOINT_INDEX["neck"]] - 0.5 * (j[JOINT_INDEX["left_hip"]] + j[JOINT_INDEX["right_hip"]])
-    if abs(up[1]) < 0.34 * max(float(np.linalg.norm(up)), 1e-9):
+    if -up[1] < 0.7071 * max(float(np.linalg.norm(up)), 1e-9):  # camera y points down
         return 0.0
     a = min(max(facing.agreement(lateral_axis(j)), 1e-3), 1.0 - 1e-3)
     return gain * math.log(a / (1.0 - a))
