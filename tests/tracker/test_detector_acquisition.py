@@ -35,7 +35,8 @@ def turned_wave():
 @pytest.mark.xfail(strict=True, reason="issues 16, 25: the shipped detector takes a body seen from behind for one "
                    "seen from the front: the whole body fitted to its detections wins the acquisition with left and "
                    "right exchanged, 0.20 of joints within 10 cm. With TrackerConfig.facing and the facing model of "
-                   "docs/detector.md (not shipped: the mesh test split was worse with it) 0.953 (mesh body 0.933)")
+                   "docs/detector.md (not shipped: no better on the mesh test split or the facing check set) 0.953 "
+                   "(a mesh body 0.933)")
 def test_mid_motion_turned_away_is_acquired_within_five_frames(turned_wave):
     seq = turned_wave
     start = 50
