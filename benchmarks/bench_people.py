@@ -1,7 +1,8 @@
 """The multi-person split: identity, per-person accuracy against the same motion alone, speed.
 
 Usage: ``python benchmarks/bench_people.py [SET_DIR] [--oracle] [--frames N] [--only TEXT]
-[--max-people N|auto] [--min-visible 0.25] [--alone-segment] [--segment] [--json OUT]``
+[--max-people N|auto] [--min-visible 0.25] [--alone-segment] [--segment] [--visible-px 800]
+[--stages] [--no-alone] [--json OUT]``
 
 ``SET_DIR`` is a folder written by ``rangetrack synth --benchmark`` (default out/bench): every
 sequence of ``SET_DIR/people`` is tracked with ``rangetrack.tracker.multi.track_people`` and
@@ -21,7 +22,13 @@ image. Identity switches across those frames still count.
 
 ``--oracle`` scores the ground truth itself as the prediction (under other ids), a check of the
 split and of the scoring: it must give MOTA 1, IDF1 1, no switch, every re-entry kept and every
-ratio 1. Without ``rangetrack.tracker.multi`` (before the multi-person tracker is merged) the
+ratio 1. Also printed: each person's accuracy over the frames where at least ``--visible-px`` of
+its pixels are in sight (the issue's figure for a walker behind someone: 0.85), and the people's
+per-joint states (``people_joint_state``) against each person's visible joints
+(:func:`rangetrack.evaluation.people.people_joint_visibility`). ``--stages`` times the
+multi-person tracker stage by stage (ms a frame: the segmentation's steps, the trackers', the
+body signature, the rest), best with ``--no-alone`` (the people alone not tracked: no ratios).
+Without ``rangetrack.tracker.multi`` (before the multi-person tracker is merged) the
 script says so and stops, unless ``--oracle``. Timings are wall-clock on one thread, after a
 warm-up of five frames (numba compilation) that is not timed.
 """
@@ -44,6 +51,7 @@ import numpy as np  # noqa: E402
 
 RATIO_GOAL = 0.95
 REENTRY_GOAL = 0.90
+VISIBLE_GOAL = 0.85
 FPS_GOAL = 200.0
 
 
@@ -75,6 +83,62 @@ def _pred_arrays(track) -> tuple[np.ndarray, np.ndarray]:
     return np.array([0]), np.asarray(track.joints, dtype=np.float64)[:, None]
 
 
+def _pred_states(track) -> np.ndarray | None:
+    """(T, Q, 15) the track's per-joint states (None without them)."""
+    if getattr(track, "person_ids", None) is not None:
+        return getattr(track, "people_joint_state", None)
+    return None if getattr(track, "joint_state", None) is None else np.asarray(track.joint_state)[:, None]
+
+
+#: The stages timed with ``--stages`` (``(class path, method)``, each's time includes those below it).
+STAGES = (
+    ("rangetrack.tracker.multi:MultiTracker", "step", "frame"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "__call__", "segmentation"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "split", "segmentation (given mask)"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_analyse", "  scene steps"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_owners", "  owners"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_grow", "    growing"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_label_pixels", "  labels"),
+    ("rangetrack.segmentation.people:PeopleSegmenter", "_clean", "  cleaning"),
+    ("rangetrack.segmentation.segmenter:Segmenter", "_learn", "  background"),
+    ("rangetrack.tracker.tracker:Tracker", "step", "trackers"),
+    ("rangetrack.tracker.tracker:Tracker", "_detect", "  detector"),
+    ("rangetrack.tracker.preprocess:", "preprocess", "  preprocess"),
+    ("rangetrack.tracker.search:Searcher", "search", "  search"),
+    ("rangetrack.tracker.multi:MultiTracker", "_measure", "body signature"),
+)
+
+
+def _time_stages(totals: dict) -> None:
+    """Wrap the functions of :data:`STAGES` so that each call adds its wall-clock time to
+    ``totals[label]`` (seconds); for ``--stages``."""
+    import functools  # noqa: PLC0415
+    import importlib  # noqa: PLC0415
+
+    for path, name, label in STAGES:
+        mod_name, cls_name = path.split(":")
+        mod = importlib.import_module(mod_name)
+        owner = getattr(mod, cls_name) if cls_name else mod
+        fn = getattr(owner, name)
+        totals.setdefault(label, 0.0)
+
+        def wrapped(*a, _fn=fn, _label=label, **k):
+            t0 = time.perf_counter()
+            try:
+                return _fn(*a, **k)
+            finally:
+                totals[_label] += time.perf_counter() - t0
+
+        functools.update_wrapper(wrapped, fn)
+        setattr(owner, name, wrapped)
+        if not cls_name:
+            # callers that imported the function by name
+            import rangetrack.tracker.tracker as tracker_mod  # noqa: PLC0415
+
+            if getattr(tracker_mod, name, None) is fn:
+                setattr(tracker_mod, name, wrapped)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("set_dir", nargs="?", default="out/bench")
@@ -90,12 +154,22 @@ def main() -> int:
                     "in sight than this fraction of the image (default 0.001: 77 at 320x240)")  # fmt: skip
     ap.add_argument("--alone-segment", action="store_true", help="track the alone sequences without their "
                     "mask (segmented like the multi-person tracker must)")  # fmt: skip
+    ap.add_argument("--visible-px", type=int, default=800, help="also each person's accuracy over the frames "
+                    "with at least this many of its pixels in sight (default 800: the walker behind's figure)")
+    ap.add_argument("--stages", action="store_true", help="time the multi-person tracker stage by stage (ms a "
+                    "frame; the timers add a little overhead)")
+    ap.add_argument("--no-alone", action="store_true", help="skip tracking each person alone (no ratios)")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write every figure to OUT (JSON)")
     args = ap.parse_args()
 
     from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
     from rangetrack.evaluation.people import evaluate_people, ignore_hidden  # noqa: PLC0415
+
+    try:  # (an older checkout has no per-person states: scored without them)
+        from rangetrack.evaluation.people import people_joint_visibility  # noqa: PLC0415
+    except ImportError:
+        people_joint_visibility = None
     from rangetrack.io import load_sequence_npz  # noqa: PLC0415
     from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
 
@@ -110,6 +184,8 @@ def main() -> int:
               "checkout yet; nothing to score (run with --oracle to check the split and the scoring)")  # fmt: skip
         return 0
     cfg = TrackerConfig.preset(args.preset)
+    stage_times: dict = {}
+    n_tracked = 0
     max_people = None if args.max_people == "auto" else int(args.max_people)
     results = []
     warmed = False
@@ -126,6 +202,8 @@ def main() -> int:
             # compile the kernels (numba) outside the timing: a few frames of the first sequence
             track_people(seq.subsequence(0, min(5, len(seq))), cfg, max_people)
             warmed = True
+            if args.stages:
+                _time_stages(stage_times)
         t0 = time.perf_counter()
         if args.oracle:
             pred_ids, pred = seq.person_ids + 100, seq.people_joints.copy()
@@ -135,33 +213,49 @@ def main() -> int:
             pred_ids, pred = _pred_arrays(track)
         track_s = time.perf_counter() - t0
         stage_s["track"] += track_s
+        n_tracked += len(seq)
         t0 = time.perf_counter()
         ignore = ignore_hidden(seq.extras["people_visible_px"], seq.extras["people_unoccluded_px"], args.min_visible,
                                min_px=int(args.min_px_fraction * seq.width * seq.height))  # fmt: skip
-        r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore)
+        states = None if args.oracle or people_joint_visibility is None else _pred_states(track)
+        if states is not None:
+            visible = people_joint_visibility(seq.people_joints, seq.people_mask, seq.depth_mm, seq.intrinsics)
+            r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore,
+                                pred_states=states, gt_visible=visible)
+        else:
+            r = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore)
+        # each person's accuracy where at least --visible-px of its pixels are in sight (the walker behind)
+        few = seq.extras["people_visible_px"] < args.visible_px
+        r_vis = evaluate_people(pred_ids, pred, seq.person_ids, seq.people_joints, gt_ignore=ignore | few)
         stage_s["evaluate"] += time.perf_counter() - t0
         counted = np.isfinite(seq.people_joints).all(axis=-1).any(axis=-1) & ~ignore
         people = []
         for k, pid in enumerate(seq.person_ids):
-            alone_path = root / "people_alone" / f"{e['name']}_p{pid}.npz"
-            alone = load_sequence_npz(alone_path)
-            if args.frames:
-                alone = alone.subsequence(0, min(args.frames, len(alone)))
             t0 = time.perf_counter()
-            if args.oracle:
-                alone_joints = alone.joints
-            else:
-                if args.alone_segment:
-                    alone.mask = None
-                alone_joints = track_sequence(alone, cfg).joints
+            acc_alone = float("nan")
+            if not args.no_alone:  # (--no-alone: the alone files need not exist)
+                alone = load_sequence_npz(root / "people_alone" / f"{e['name']}_p{pid}.npz")
+                if args.frames:
+                    alone = alone.subsequence(0, min(args.frames, len(alone)))
+                if args.oracle:
+                    alone_joints = alone.joints
+                else:
+                    if args.alone_segment:
+                        alone.mask = None
+                    alone_joints = track_sequence(alone, cfg).joints
+                err = joint_errors(alone_joints, alone.joints)[counted[:, k]]
+                known = ~np.isnan(err)
+                acc_alone = float(np.mean(err[known] <= 0.10)) if known.any() else float("nan")
             stage_s["track_alone"] += time.perf_counter() - t0
-            err = joint_errors(alone_joints, alone.joints)[counted[:, k]]
-            known = ~np.isnan(err)
-            acc_alone = float(np.mean(err[known] <= 0.10)) if known.any() else float("nan")
             acc = r["per_person"][int(pid)]["accuracy"]
+            pp = r["per_person"][int(pid)]
             people.append({"id": int(pid), "motion": str(seq.extras["people_motion"][k]), "accuracy": acc,
                            "accuracy_alone": acc_alone, "ratio": acc / acc_alone if acc_alone > 0 else float("nan"),
-                           "frames": r["per_person"][int(pid)]["frames"]})  # fmt: skip
+                           "frames": pp["frames"], "accuracy_visible_px": r_vis["per_person"][int(pid)]["accuracy"],
+                           "frames_visible_px": r_vis["per_person"][int(pid)]["frames"],
+                           "hidden_frames": int(np.sum(counted[:, k] & few[:, k])),
+                           **{key: pp[key] for key in ("accuracy_tracked", "accuracy_visible", "joint_state")
+                              if key in pp}})  # fmt: skip
         fps = len(seq) / track_s if track_s > 0 and not args.oracle else float("nan")
         rate = r["reentry_same_id_rate"]
         re_text = f"{r['reentries_same_id']}/{r['reentries']}" if r["reentries"] else "-"
@@ -185,11 +279,44 @@ def main() -> int:
           f"{sum(res['idsw'] for res in results)} (crossing + passing_behind: {idsw_hard}, goal 0)")  # fmt: skip
     print(f"re-entries with the same id: {kept}/{reentries}" + (f" = {kept / reentries:.2f} (goal {REENTRY_GOAL})"
                                                                  if reentries else ""))  # fmt: skip
-    if ratios.size:
+    if np.isfinite(ratios).any():
         print(f"accuracy among others / alone: min {np.nanmin(ratios):.3f}, median {np.nanmedian(ratios):.3f}; "
               f"{int(np.sum(ratios >= RATIO_GOAL))}/{ratios.size} people at least {RATIO_GOAL}")  # fmt: skip
+    vis_acc = [(res["name"], p["id"], p["accuracy_visible_px"]) for res in results for p in res["people"]
+               if p["frames_visible_px"] > 0]
+    if vis_acc:
+        low = [f"{n.replace('people_', '')}:{i} {a:.3f}" for n, i, a in vis_acc if not a >= VISIBLE_GOAL]
+        print(f"accuracy where >= {args.visible_px} px in sight: min {min(a for *_, a in vis_acc):.3f}; "
+              f"{sum(a >= VISIBLE_GOAL for *_, a in vis_acc)}/{len(vis_acc)} people at least {VISIBLE_GOAL}"
+              + (f" (below: {', '.join(low)})" if low else ""))  # fmt: skip
+    st = [p for res in results for p in res["people"] if "joint_state" in p]
+    if st:
+        pairs = np.array([p["joint_state"]["pairs"] for p in st], np.float64)
+
+        def pooled(key, sub=None):
+            v = np.array([p[key] if sub is None else p[key][sub] for p in st], np.float64)
+            ok = np.isfinite(v) & (pairs > 0)
+            return float(np.sum(v[ok] * pairs[ok]) / np.sum(pairs[ok])) if ok.any() else float("nan")
+
+        print(f"per-joint states (people's, matched frames; weighted by pairs): accuracy tracked "
+              f"{pooled('accuracy_tracked'):.3f}, visible {pooled('accuracy_visible'):.3f}; tracked precision "
+              f"{pooled('joint_state', 'tracked_precision'):.3f}, recall {pooled('joint_state', 'tracked_recall'):.3f}; "
+              f"inferred precision {pooled('joint_state', 'inferred_precision'):.3f}, recall "
+              f"{pooled('joint_state', 'inferred_recall'):.3f}")  # fmt: skip
     if two and not args.oracle:
         print(f"speed with 2 people at 320x240: {np.mean(two):.1f} fps (goal {FPS_GOAL}; one thread, wall clock)")
+    if args.stages and n_tracked:
+        # (the single-person tracks of the people alone are timed too: only the multi-person
+        # tracker's frames are, through MultiTracker.step's share of the trackers' time)
+        print(f"stages of the multi-person tracker, ms a frame over {n_tracked} frames (wall clock, nested "
+              "stages indented; --no-alone to leave out the alone tracks' share of the trackers):")
+        for _, _, label in STAGES:
+            if stage_times.get(label):
+                print(f"  {label:28s} {1e3 * stage_times[label] / n_tracked:7.3f}")
+        frame = stage_times.get("frame", 0.0)
+        seg = stage_times.get("segmentation", 0.0) + stage_times.get("segmentation (given mask)", 0.0)
+        other = frame - seg - stage_times.get("trackers", 0.0) if args.no_alone else float("nan")
+        print(f"  {'bookkeeping (the rest)':28s} {1e3 * other / n_tracked:7.3f}")
     total = sum(stage_s.values())
     print("stages (s): " + ", ".join(f"{k} {v:.1f}" for k, v in stage_s.items()) + f"; total {total:.1f}")
     if args.json:

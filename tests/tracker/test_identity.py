@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rangetrack.tracker.identity import BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m
+from rangetrack.tracker.identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
+                                        silhouette_width_m)
 
 
 class _Absent:
@@ -17,12 +18,40 @@ class _Absent:
 
 def test_signature_is_the_median_height_and_matches_within_tolerance():
     a = _Absent([1.70, 1.72, 1.71, 2.5])
-    assert a.signature.vector() == pytest.approx([1.715])
+    assert a.signature.vector()[0] == pytest.approx(1.715) and np.isnan(a.signature.vector()[1])
     me = _Absent([1.73, 1.74]).signature
     tall, same = _Absent([1.90]), _Absent([1.70])
-    assert best_match(me, [tall, same], 0.04) is same
-    assert best_match(me, [tall], 0.04) is None
-    assert best_match(BodySignature(), [same], 0.04) is None
+    assert best_match(me, [tall, same], (0.04, 0.2)) is same
+    assert best_match(me, [tall], (0.04, 0.2)) is None
+    assert best_match(BodySignature(), [same], (0.04, 0.2)) is None
+
+
+def test_the_chest_width_tells_apart_two_people_of_one_height():
+    broad, slim, me = BodySignature(), BodySignature(), BodySignature()
+    for k in range(5):
+        broad.add(1.80 + 0.01 * k, 0.22)
+        slim.add(1.81 + 0.01 * k, 0.14)
+        me.add(1.82, 0.15 + 0.005 * k)
+    assert me.distance(slim) <= 1.0 < me.distance(broad)
+    assert best_match(me, [_Holder(broad), _Holder(slim)]) .signature is slim
+    # a width known in one of the two only: the height decides
+    tall_only = BodySignature()
+    tall_only.add(1.82)
+    assert me.distance(tall_only) == pytest.approx(0.0)
+
+
+class _Holder:
+    def __init__(self, signature):
+        self.signature = signature
+
+
+def test_chest_width_is_the_middle_run_at_the_chest():
+    mask = np.zeros((120, 80), bool)
+    mask[10:110, 30:50] = True  # a 20-pixel-wide body
+    mask[30:50, 20:27] = True  # an arm held apart, left out
+    depth = np.full(mask.shape, 3000, np.uint16)
+    assert silhouette_width_m(mask, depth, 150.0) == pytest.approx(20 * 3.0 / 150.0 / 2)
+    assert np.isnan(silhouette_width_m(np.zeros_like(mask), depth, 150.0))
 
 
 def test_silhouette_height_refuses_a_cut_off_silhouette():
@@ -48,3 +77,32 @@ def test_motion_model_predicts_at_constant_velocity_and_bounds_the_speed():
     fast.add(j)
     fast.add(j + np.array([1.0, 0.0, 0.0]))
     assert np.linalg.norm(fast.velocity_m_s()) == pytest.approx(2.0)
+
+
+def test_prediction_moves_along_the_floor_only():
+    m = MotionModel(30.0, IdentityConfig(velocity_frames=4))
+    j = np.zeros((15, 3))
+    for t in range(5):
+        m.add(j + np.array([0.01 * t, -0.02 * t, 3.0]))  # across, and (a poor fit) upwards
+    up = np.array([0.0, -1.0, 0.0])
+    p = m.predict(30, up)
+    assert p[:, 0] == pytest.approx(0.04 + 0.3) and p[:, 1] == pytest.approx(-0.08)
+    assert m.predict(30)[:, 1] == pytest.approx(-0.08 - 0.6)
+
+
+def test_a_body_on_its_head_is_refused():
+    from rangetrack.camera import Intrinsics  # noqa: PLC0415
+    from rangetrack.joints import JOINT_INDEX as JI  # noqa: PLC0415
+    from rangetrack.tracker import TrackerConfig  # noqa: PLC0415
+    from rangetrack.tracker.multi import MultiTracker  # noqa: PLC0415
+
+    mt = MultiTracker(TrackerConfig.preset("full"), Intrinsics(100.0, 100.0, 40.0, 30.0), (60, 80))
+    upright = np.zeros((15, 3))
+    upright[:, 2] = 3.0
+    upright[JI["head"], 1] = -0.8  # (camera y points down)
+    upright[[JI["left_foot"], JI["right_foot"]], 1] = 0.8
+    bent = upright.copy()
+    bent[JI["head"], 1] = 0.6  # bent down to the floor: the head near the feet, not below them
+    flipped = upright.copy()
+    flipped[:, 1] *= -1
+    assert not mt._inverted(upright) and not mt._inverted(bent) and mt._inverted(flipped)

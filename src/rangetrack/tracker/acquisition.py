@@ -20,7 +20,7 @@ from .optimiser import FrameFit
 from .placement import Placer
 from .proposals import (N_PROPOSALS, REFIT_PROPOSAL, Limbs, arm_start, detection_targets, facing_logit, facing_term,
                         limb_starts)
-from .scale import silhouette_scales
+from .scale import acquisition_scales
 from .search import JumpPriors, feasible
 
 
@@ -60,10 +60,9 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
     (:class:`rangetrack.detector.facing.Facing`, with ``facing``) or None; with it every start's G
     has its evidence (:func:`.proposals.facing_term`), a start whose facing the estimate gives at
     most ``acquisition.facing_turn`` (calibrated, :func:`.proposals.facing_logit`) is tried turned
-    round as well, and the reset pose
-    upside down as well where the estimate says so (more likely than not)."""
+    round as well, and the reset pose upside down as well where the estimate says so (more
+    likely than not)."""
     a = c.acquisition
-
     gain = c.detector.facing_gain
     turn_below = math.log(a.facing_turn / (1.0 - a.facing_turn))
 
@@ -82,11 +81,11 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
     # candidate scale; keep the best (a feasible pose, i.e. one with an untwisted trunk, before
     # any other)
     best_x, best_g, best_m, best_h, best_ok = None, -np.inf, 0, 1.0, False
-    scales0 = silhouette_scales(fd, placer.stats(fd), placer.intrinsics.fy, body.height, c.scale,
-                                a.truncated_scale_factors, cut, a.truncated_below)
+    scales0, cut_off = acquisition_scales(fd, placer.stats(fd), placer.intrinsics.fy, body.height, c.scale,
+                                          a.truncated_scale_factors, cut, a.truncated_below, a.truncated_scales)
     placements = ((True, 0.0, 0.0, False), (True, -0.08, 0.0, False), (True, 0.08, 0.0, False),
                   (False, 0.0, 0.0, False))
-    if len(scales0) > 1:
+    if cut_off:
         # cut off: near the camera, which may look down or up at the person, who may be seated
         placements += tuple((True, 0.0, p, False) for p in a.truncated_pitches_deg)
         placements += tuple((True, 0.0, p, True) for p in a.truncated_seated_pitches_deg)
@@ -108,7 +107,7 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
         targets = detection_targets(det)
         scales = scales0
         # the silhouette's height measures h only for an upright person seen whole
-        h_det = scale_from_joints(body, targets) if len(scales) > 1 or a.detector_scale else None
+        h_det = scale_from_joints(body, targets) if cut_off or a.detector_scale else None
         if h_det is not None:
             # a person cut off by the image's edge (several scales: the silhouette's height is a
             # lower bound) may be larger still, and one bending, sitting or lying is not as tall

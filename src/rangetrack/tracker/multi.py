@@ -12,10 +12,11 @@ import numpy as np
 from ..camera import Intrinsics
 from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
-from ..joints import N_JOINTS
+from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
 from ..segmentation.people import PeopleSegmenter
 from .config import TrackerConfig
-from .identity import BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m
+from .identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
+                       silhouette_width_m)
 from .tracker import Tracker
 
 #: Another person's pixel occludes this one when nearer than this person's torso by this (metres).
@@ -23,6 +24,21 @@ OCCLUDER_MARGIN_M = 0.2
 #: Once a person's id is decided, its body signature is measured every this many frames (a
 #: median over hundreds of frames needs no more, and each costs a median of the pixels' depths).
 SIGNATURE_EVERY = 5
+#: A fit whose head is this far (metres) below both feet is refused (:meth:`MultiTracker._inverted`) ...
+INVERTED_M = 0.3
+#: ... and after this many such frames in a row the person is acquired afresh.
+INVERTED_FRAMES = 10
+#: A person with fewer pixels than this fraction of the most it showed lately, and someone
+#: nearer, is carried by its motion rather than fitted to the few in sight ...
+HIDDEN_FRACTION = 0.3
+#: ... that most fading by this factor a frame (to half in about 4.6 s at 30 fps: a person
+#: walking away shows fewer pixels).
+FULL_PX_DECAY = 0.995
+#: A frame counts for the velocity unless someone nearer hides the person (as ``_behind``'s)
+#: below this fraction of the most pixels it showed lately.
+RELIABLE_FRACTION = 0.6
+#: The predicted joints' box, grown by this (metres), where the one in front must cover them.
+BOX_MARGIN_M = 0.25
 
 
 @dataclass(frozen=True)
@@ -39,6 +55,10 @@ class PersonPose:
         when the predicted hips are out of the view)
     proposal : int, the winning proposal (:class:`.tracker.Pose`); 0 when lost
     objective : float, G of the winning proposal; NaN when lost
+    joint_state : ndarray (15,) uint8 or None, each joint's state (2 tracked, 1 inferred, 0 not
+        tracked; :mod:`.joint_state`): a joint behind someone nearer has no support and is
+        inferred; every joint of a hidden person's prediction is inferred (not tracked where NaN)
+    joint_confidence : ndarray (15,) float32 or None, each joint's confidence in 0-1 (0 when hidden)
     """
 
     id: int
@@ -47,6 +67,8 @@ class PersonPose:
     lost: bool
     proposal: int = 0
     objective: float = float("nan")
+    joint_state: np.ndarray | None = None
+    joint_confidence: np.ndarray | None = None
 
 
 class _Person:
@@ -65,6 +87,9 @@ class _Person:
         self.acquired_height = float("nan")  # silhouette height (metres) when the tracker acquired it
         self.last_seen = frame  # the last frame with pixels of the person
         self.last_model: np.ndarray | None = None  # the last visible frame's model joints (J, 3)
+        self.inverted = 0  # frames in a row whose fit was refused as upside down
+        self.full_px = 0.0  # the most pixels in sight lately (FULL_PX_DECAY)
+        self.prior: _Person | None = None  # found again by position: who it was taken for (MultiTracker._found_again)
 
 
 class MultiTracker:
@@ -104,7 +129,7 @@ class MultiTracker:
         self._given: dict[int, _Person] = {}  # the people of given per-person masks, by id
         self._single_segmenter = None  # (max_people 1 without a mask: the single-person segmenter)
         self._single_last: np.ndarray | None = None
-        # per frame: (person, joints, scale, proposal, objective, lost, model joints)
+        # per frame: (person, joints, scale, proposal, objective, lost, model joints, joint state, confidence)
         self.records: list[list[tuple]] = []
 
     # ------------------------------------------------------------------ the frame
@@ -112,7 +137,7 @@ class MultiTracker:
         return [p for p in self.people if p.status in ("active", "hidden")]
 
     def _predicted(self, p: _Person) -> np.ndarray | None:
-        return p.motion.predict(p.hidden + 1)
+        return p.motion.predict(self._frame - p.last_seen, self._up())
 
     def step(self, depth_mm: np.ndarray, foreground: np.ndarray | None = None, one_person: bool = False,
              people_mask: np.ndarray | None = None, person_ids=None) -> list[PersonPose]:
@@ -145,7 +170,7 @@ class MultiTracker:
         live = self._live()
         if people_mask is not None:
             labels, slots, counts = self._given_people(np.asarray(people_mask), person_ids, live)
-            return self._track_slots(depth_mm, labels, slots, counts)
+            return self._track_slots(depth_mm, labels, slots, counts, carry=False)
         predicted = [self._predicted(p) for p in live]
         n_active = sum(p.status == "active" for p in live)
         if self.max_people is None:
@@ -157,15 +182,22 @@ class MultiTracker:
         else:
             labels = self.segmenter.split(np.asarray(foreground) != 0, depth_mm, predicted, max_new,
                                           partial=self.max_people is not None)
-        n_labels = int(labels.max())
-        counts = np.bincount(labels.ravel(), minlength=max(n_labels, len(live)) + 1)
+        # (OpenCV's histogram: a tenth of NumPy's bincount)
+        hist = cv2.calcHist([np.ascontiguousarray(labels, np.uint8)], [0], None, [256], [0, 256]).ravel()
+        n_labels = int(np.flatnonzero(hist)[-1]) if hist.any() else 0
+        counts = hist[:max(n_labels, len(live)) + 1].astype(np.int64)
         slots: list[_Person | None] = list(live) + [None] * max(0, n_labels - len(live))
-        unseen = [p for k, p in enumerate(live) if p.status == "hidden" and counts[k + 1] == 0]
+        for k, p in enumerate(live):
+            if p.status == "hidden" and counts[k + 1] > 0:
+                slots[k] = self._found_again(p, fresh=False)  # claimed at its prediction: checked if long away
+        # the people without pixels this frame (hidden, or lost by the segmentation just now)
+        unseen = [p for k, p in enumerate(live) if counts[k + 1] == 0 and p.motion.last_joints is not None]
         for k in range(len(live), n_labels):
             p = self._new_person(labels == k + 1, depth_mm, unseen)
-            if p in unseen:
-                unseen.remove(p)
-                slots[slots.index(p)] = None  # a hidden person found again away from its prediction
+            for q in (p, p.prior):
+                if q is not None and q in unseen:
+                    unseen.remove(q)
+                    slots[slots.index(q)] = None  # a hidden person found again away from its prediction
             slots[k] = p
         return self._track_slots(depth_mm, labels, slots, counts)
 
@@ -204,8 +236,13 @@ class MultiTracker:
         return cv2.LUT(people_mask, lut), slots, slot_counts
 
     def _track_slots(self, depth_mm: np.ndarray, labels: np.ndarray, slots: list,
-                     counts: np.ndarray | None = None) -> list[PersonPose]:
-        """Each slot's person tracked on its pixels (``labels == k + 1``), hidden without any."""
+                     counts: np.ndarray | None = None, carry: bool = True) -> list[PersonPose]:
+        """Each slot's person tracked on its pixels (``labels == k + 1``), hidden without any;
+        ``carry``: a person mostly hidden behind someone nearer is carried by its motion
+        (:meth:`_behind`; not with per-person masks, whose few pixels are surely the person's:
+        fitted to them, the walker behind of ``passing_behind_n2`` stays within 0.5 m, carried it
+        drifts out (MOTA 0.989 against 0.946), while from the depth alone carrying it gives 1.000
+        against 0.897)."""
         if counts is None:
             counts = np.bincount(labels.ravel(), minlength=len(slots) + 1)
         present = [k for k in range(len(slots)) if slots[k] is not None and counts[k + 1] > 0]
@@ -215,25 +252,47 @@ class MultiTracker:
             if p is None or p.status not in ("active", "hidden"):
                 continue
             if k in present:
-                mask = labels == k + 1
                 # only someone nearer can hide part of this person (None: exactly no occluder)
                 nearer = any(z_mm[j] < z_mm[k] for j in present if j != k)
                 occluder = self._occluder(labels, k, depth_mm, z_mm[k]) if nearer else None
+                if carry and occluder is not None and self._behind(p, counts[k + 1], occluder):
+                    # mostly hidden behind someone nearer: the few pixels in sight would drag
+                    # the whole body into them; carried by its own motion until it comes out
+                    self._carry(p, records, refit=False)
+                    continue
+                mask = labels == k + 1
                 acquiring = p.tracker._lost
                 pose = p.tracker.step(depth_mm, mask, occluder=occluder)
+                if (not pose.lost and not acquiring and p.last_model is not None and p.motion.last_joints is not None
+                        and self._inverted(pose.joints)):
+                    # turned upside down (the head below the feet): a partly hidden person's fit
+                    # gone wrong, the part in sight fitted by the body the other way up; the
+                    # person is carried by their own motion instead, and acquired afresh if it
+                    # lasts (no one stands on their head)
+                    p.inverted += 1
+                    self._carry(p, records)
+                    continue
+                p.inverted = 0
                 if not pose.lost:
+                    # the most pixels the person showed lately (a slowly fading maximum)
+                    p.full_px = max(p.full_px * FULL_PX_DECAY, float(counts[k + 1]))
                     p.status, p.hidden, p.last_seen = "active", 0, self._frame
                     p.seen += 1
-                    p.motion.add(pose.joints)
+                    # (the velocity from the frames it is well in sight: a fit to part of the
+                    # body lags as it goes behind someone)
+                    p.motion.add(pose.joints, reliable=occluder is None
+                                 or not self._behind(p, counts[k + 1], occluder, RELIABLE_FRACTION))
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
-                    records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints))
+                    records.append((p, pose.joints, pose.scale, pose.proposal, pose.objective, False, pose.model_joints,
+                                    pose.joint_state, pose.joint_confidence))
                     continue
             self._hide(p, records)
         self._confirm()
         self.records.append(records)
         self._frame += 1
-        return [PersonPose(p.id, j, s, lost, m, g) for p, j, s, m, g, lost, _ in sorted(records, key=lambda r: r[0].id)]
+        return [PersonPose(p.id, j, s, lost, m, g, st, cf)
+                for p, j, s, m, g, lost, _, st, cf in sorted(records, key=lambda r: r[0].id)]
 
     def _step_one(self, depth_mm: np.ndarray, mask: np.ndarray | None) -> list[PersonPose]:
         """One person at most (``max_people`` 1): its one person (id 0) is the single-person
@@ -258,9 +317,11 @@ class MultiTracker:
             p.status, p.hidden, p.last_seen = "active", 0, self._frame
             p.seen += 1
             p.motion.add(pose.joints)
-        self.records.append([(p, pose.joints, pose.scale, pose.proposal, pose.objective, pose.lost, pose.model_joints)])
+        self.records.append([(p, pose.joints, pose.scale, pose.proposal, pose.objective, pose.lost, pose.model_joints,
+                              pose.joint_state, pose.joint_confidence)])
         self._frame += 1
-        return [PersonPose(0, pose.joints, pose.scale, pose.lost, pose.proposal, pose.objective)]
+        return [PersonPose(0, pose.joints, pose.scale, pose.lost, pose.proposal, pose.objective, pose.joint_state,
+                           pose.joint_confidence)]
 
     def _measure(self, p: _Person, mask: np.ndarray, depth_mm: np.ndarray, acquired: bool,
                  occluder: np.ndarray | None) -> None:
@@ -285,10 +346,64 @@ class MultiTracker:
             cols = slice(max(x - m, 0), x + w + m)
             if occluder[max(y - m, 0):y + m + 1, cols].any() or occluder[max(y + h - 1 - m, 0):y + h + m, cols].any():
                 return
-        p.signature.add(height)
+        p.signature.add(height, silhouette_width_m(mask, depth_mm, self.intrinsics.fx))
         if not (height < self.identity.reacquire_growth * p.acquired_height):
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
+
+    def _up(self) -> np.ndarray:
+        """(3,) the world's up in the camera frame: the floor's normal when the segmentation knows
+        the floor, else the camera's -y (a level camera)."""
+        floor = self.segmenter.single.floor
+        return np.asarray(floor.normal, np.float64) if floor is not None else np.array([0.0, -1.0, 0.0])
+
+    def _inverted(self, joints: np.ndarray) -> bool:
+        """Whether ``joints`` (15, 3) stand on their head: the head lower than both feet by
+        ``INVERTED_M``."""
+        h = joints @ self._up()
+        feet = min(h[JI["left_foot"]], h[JI["right_foot"]])
+        return bool(h[JI["head"]] < feet - INVERTED_M)
+
+    def _behind(self, p: _Person, n_px: int, occluder: np.ndarray, fraction: float = HIDDEN_FRACTION) -> bool:
+        """Whether a tracked person shows under ``fraction`` of the most pixels it showed lately
+        because someone nearer hides the rest: the occluder covers at least half the missing
+        pixels within the box of its predicted joints (grown by ``BOX_MARGIN_M``).  A person
+        leaving the image at its edge, or turning side-on, has no such cover."""
+        if p.tracker._lost or p.last_model is None or p.full_px <= 0 or n_px >= fraction * p.full_px:
+            return False
+        joints = p.motion.predict(self._frame - p.last_seen, self._up())
+        if joints is None:
+            return False  # (no motion since it was found again)
+        z = joints[:, 2]
+        if not (np.isfinite(joints).all() and (z > 0.1).all()):
+            return False
+        k = self.intrinsics
+        u, v = k.fx * joints[:, 0] / z + k.cx, k.fy * joints[:, 1] / z + k.cy
+        m = BOX_MARGIN_M * k.fx / float(z.mean())
+        h, w = self.shape
+        r0, r1 = int(max(v.min() - m, 0)), int(min(v.max() + m + 1, h))
+        c0, c1 = int(max(u.min() - m, 0)), int(min(u.max() + m + 1, w))
+        if r0 >= r1 or c0 >= c1:
+            return False
+        cover = int(np.count_nonzero(occluder[r0:r1, c0:c1]))
+        return cover >= 0.5 * (p.full_px - n_px)
+
+    def _carry(self, p: _Person, records: list, refit: bool = True) -> None:
+        """A person in sight but not fitted (upside down, :meth:`_inverted`, or mostly hidden
+        behind someone nearer): the pose of its last good frame moved by its motion, every
+        joint inferred; the tracker goes on from it, or (``refit``, upside down) is acquired
+        afresh after ``INVERTED_FRAMES`` such frames."""
+        frames = self._frame - p.last_seen
+        joints = p.motion.predict(frames, self._up())
+        model = p.last_model + (joints[0] - p.motion.last_joints[0])
+        if refit and p.inverted >= INVERTED_FRAMES:
+            p.tracker = Tracker(self.config, self.intrinsics)
+            p.inverted = 0
+        else:
+            p.tracker._x = model.copy()
+        state = np.full(N_JOINTS, JOINT_INFERRED, np.uint8)
+        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model, state,
+                        np.zeros(N_JOINTS, np.float32)))
 
     def _hide(self, p: _Person, records: list) -> None:
         """A person without pixels this frame: hidden (predicted), or gone after ``hidden_max_s``."""
@@ -299,11 +414,15 @@ class MultiTracker:
         if p.hidden > self.identity.hidden_max_s * self.fps or p.motion.last_joints is None:
             p.status = "gone"
             return
-        joints = p.motion.predict(p.hidden)
+        joints = p.motion.predict(self._frame - p.last_seen, self._up())
         model = p.last_model + (joints[0] - p.motion.last_joints[0])  # (the prediction is a shift)
         if not self._in_view(joints):
             joints, model = np.full_like(joints, np.nan), np.full_like(model, np.nan)  # out of the view: no pose
-        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model))
+        # the prediction is inferred throughout (not tracked where there is none), confidence 0
+        known = np.isfinite(joints).all(axis=1)
+        state = np.where(known, JOINT_INFERRED, JOINT_NOT_TRACKED).astype(np.uint8)
+        records.append((p, joints, p.tracker._scale or float("nan"), 0, float("nan"), True, model, state,
+                        np.zeros(N_JOINTS, np.float32)))
 
     def _in_view(self, joints: np.ndarray) -> bool:
         """Whether the hips' centre of ``joints`` (15, 3) projects into the image."""
@@ -328,7 +447,12 @@ class MultiTracker:
     @staticmethod
     def _occluder(labels: np.ndarray, k: int, depth_mm: np.ndarray, z_mm: float) -> np.ndarray:
         """Pixels of the other people nearer than this person (at ``z_mm``) by ``OCCLUDER_MARGIN_M``."""
-        return (labels != 0) & (labels != k + 1) & (depth_mm > 0) & (depth_mm < z_mm - OCCLUDER_MARGIN_M * 1000.0)
+        limit = z_mm - OCCLUDER_MARGIN_M * 1000.0  # depth_mm < limit: at most ceil(limit) - 1 (integers)
+        top = int(np.ceil(limit)) - 1
+        if top < 1:
+            return np.zeros(labels.shape, bool)
+        near = cv2.inRange(depth_mm, 1, min(top, 65535)).view(bool)  # (one pass, a fifth of NumPy's two)
+        return near & (labels != 0) & (labels != k + 1)
 
     def _new_person(self, mask: np.ndarray, depth_mm: np.ndarray, hidden: list) -> _Person:
         """A person the segmentation found without a prediction: a hidden one reappearing (near its
@@ -341,40 +465,85 @@ class MultiTracker:
             z = depth_mm[rows, cols].astype(np.float64) * 1e-3
             k = self.intrinsics
             centre = np.median(np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1), axis=0)
-            dist = [np.linalg.norm(p.motion.predict(p.hidden + 1).mean(axis=0) - centre) for p in hidden]
+            dist = [np.linalg.norm(self._predicted(p).mean(axis=0) - centre) for p in hidden]
             i = int(np.argmin(dist))
             at_limit = self.max_people is not None and len(self._live()) >= self.max_people
             if dist[i] < self.identity.reappear_m or at_limit:
-                return hidden[i]
+                return self._found_again(hidden[i], fresh=False)
         if self.max_people is not None and len({q.id for q in self.people if q.status != "merged"}) >= self.max_people:
             # everyone there is has been seen: this is one of the absent, the one seen last
             absent = [q for q in self.people if q.status == "gone" or q in hidden]
             if absent:
-                q = max(absent, key=lambda q: q.last_seen)
-                q.motion = MotionModel(self.fps, self.identity)  # (its old velocity says nothing now)
-                q.tracker = Tracker(self.config, self.intrinsics)
-                q.status, q.hidden = "hidden", 0
-                return q
+                return self._found_again(max(absent, key=lambda q: q.last_seen), fresh=True)
         p = _Person(self._next_id, Tracker(self.config, self.intrinsics), self.fps, self.identity, self._frame)
         self._next_id += 1
         self.people.append(p)
         return p
 
+    def _found_again(self, q: _Person, fresh: bool) -> _Person:
+        """An absent person ``q`` taken to be back (by position, or as the one seen last when
+        ``max_people`` are known; ``fresh``: its motion and tracker start anew).  After
+        ``verify_hidden_frames`` or more out of sight, with a body signature to check against,
+        the frames from here are a new part (a :class:`_Person` of its own, under ``q``'s id)
+        whose signature :meth:`_confirm` checks against ``q``'s: people who came back in each
+        other's places get each other's ids."""
+        if self._frame - q.last_seen < self.identity.verify_hidden_frames or not len(q.signature):
+            if fresh:
+                q.motion = MotionModel(self.fps, self.identity)  # (its old velocity says nothing now)
+                q.tracker = Tracker(self.config, self.intrinsics)
+                q.status, q.hidden = "hidden", 0
+            return q
+        part = _Person(q.id, Tracker(self.config, self.intrinsics), self.fps, self.identity, self._frame)
+        part.prior = q
+        q.status = "merged"
+        self.people.append(part)
+        return part
+
     def _confirm(self) -> None:
-        """New people seen ``confirm_frames`` frames: the id of an absent person whose body matches."""
+        """New people seen ``confirm_frames`` frames: the id of an absent person whose body
+        matches; people found again by position (:meth:`_found_again`): the id their body says."""
+        tol = (self.identity.shape_tolerance, self.identity.width_tolerance)
         for p in self.people:
             if (p.confirmed or p.status != "active" or p.seen < self.identity.confirm_frames
                     or len(p.signature) < self.identity.min_signature_frames):
                 continue
             absent = [q for q in self.people if q is not p and q.status in ("hidden", "gone")
                       and len(q.signature) >= self.identity.min_signature_frames]
-            match = best_match(p.signature, absent, self.identity.shape_tolerance)
+            if p.prior is not None:
+                self._verify(p, absent, tol)
+                continue
+            match = best_match(p.signature, absent, tol)
             # the signature firms up as the person is seen: no match yet is final only later
             p.confirmed = match is not None or p.seen >= self.identity.confirm_frames + self.identity.decide_frames
             if match is not None:
                 p.id = match.id
                 p.signature.merge(match.signature)
                 match.status = "merged"
+
+    def _verify(self, p: _Person, absent: list, tol: tuple[float, float]) -> None:
+        """A person found again by position (``p.prior``: who it was taken for): kept when its
+        signature since matches the prior's; given the id of an absent person, or exchanged with
+        another person found again, whose signature matches where the prior's does not."""
+        own = p.signature.distance(p.prior.signature, tol)
+        others = [o for o in self.people if o is not p and o.prior is not None and not o.confirmed
+                  and o.status == "active"]  # fmt: skip
+        cands = [(q, None) for q in absent] + [(o.prior, o) for o in others]
+        best = best_match(p.signature, cands, tol, key=lambda c: c[0].signature)
+        if own > 1.0 and best is not None and p.signature.distance(best[0].signature, tol) < own:
+            q, holder = best
+            if holder is None:
+                # an absent person's: the prior is absent again (remembered by its signature)
+                p.prior.status = "gone"
+                q.status = "merged"
+                p.id, p.prior = q.id, q
+            else:
+                # the two came back in each other's places
+                p.id, holder.id = holder.id, p.id
+                p.prior, holder.prior = holder.prior, p.prior
+        elif own > 1.0 and p.seen < self.identity.confirm_frames + self.identity.decide_frames:
+            return  # (the signature firms up as the person is seen)
+        p.confirmed = True
+        p.signature.merge(p.prior.signature)
 
     # ------------------------------------------------------------------ sequences
     def iterate(self, sequence: Sequence, progress: bool = False) -> Iterator[list[PersonPose]]:
@@ -410,10 +579,11 @@ def people_track(records: list[list[tuple]]) -> Track:
     """Stack the per-frame records of :class:`MultiTracker` into a track.
 
     Columns are the final ids in order of first appearance; the first person's also fill the
-    single-person arrays (``model_joints`` too).  A person's joints are NaN where it is not tracked (before it is
-    seen, once gone, while its prediction is out of the view) and its objective NaN where it is
-    lost (hidden: the joints are the prediction).  With one person only, the single-person
-    track (no per-person arrays).
+    single-person arrays (``model_joints``, ``joint_state`` and ``joint_confidence`` too).  A
+    person's joints are NaN where it is not tracked (before it is seen, once gone, while its
+    prediction is out of the view) and its objective NaN where it is lost (hidden: the joints
+    are the prediction, every joint inferred).  With one person only, the single-person track
+    (no per-person arrays).
     """
     ids: list[int] = []
     for frame in records:
@@ -426,20 +596,32 @@ def people_track(records: list[list[tuple]]) -> Track:
     scale = np.full((t, n), np.nan)
     proposal = np.zeros((t, n), np.int16)
     objective = np.full((t, n), np.nan)
+    state = np.full((t, n, N_JOINTS), JOINT_NOT_TRACKED, np.uint8)
+    confidence = np.full((t, n, N_JOINTS), np.nan, np.float32)
+    states = all(r[7] is not None for frame in records for r in frame)
     n_model = next((len(r[6]) for frame in records for r in frame if r[6] is not None), N_JOINTS)
     model0 = np.full((t, n_model, 3), np.nan)  # the first person's, for the single-person keys
     for f, frame in enumerate(records):
-        for p, j, s, m, g, lost, mj in frame:
+        for p, j, s, m, g, lost, mj, st, cf in frame:
             c = col[p.id]
             joints[f, c], scale[f, c], proposal[f, c], objective[f, c] = j, s, m, g
+            if states:
+                state[f, c], confidence[f, c] = st, cf
             if c == 0 and mj is not None:
                 model0[f] = mj
-    track = Track.from_frames(joints[:, 0], scale[:, 0], proposal[:, 0], objective[:, 0], model_joints=model0)
+    if not states:
+        state = confidence = None
+    track = Track.from_frames(joints[:, 0], scale[:, 0], proposal[:, 0], objective[:, 0], model_joints=model0,
+                              joint_state=None if state is None else state[:, 0],
+                              joint_confidence=None if state is None else confidence[:, 0])
     if len(ids) > 1:
         track.person_ids = np.asarray(ids, np.int32)
         track.people_joints = joints
         track.people_scale = scale
         track.people_objective = objective
+        if state is not None:
+            track.people_joint_state = state
+            track.people_joint_confidence = confidence
     return track
 
 
