@@ -65,3 +65,22 @@ def test_states_seen_hidden_and_out_of_view():
     assert (state == JOINT_INFERRED).all()
     state, _ = js.held(np.full((15, 3), np.nan))
     assert (state == JOINT_NOT_TRACKED).all()
+
+
+def test_a_leg_below_an_inferred_hip_is_inferred():
+    from rangetrack.joints import JOINT_INDEX
+
+    inside, depth = _scene()
+    joints = np.zeros((15, 3))
+    joints[:, 2] = 2.05  # every joint seen in the middle of the patch
+    hip, knee, foot = (JOINT_INDEX[f"left_{n}"] for n in ("hip", "knee", "foot"))
+    joints[hip] = (0.0, 3.0, 2.0)  # the left hip beyond the image's lower edge
+    state, conf = JointStates().update(joints, 1.0, inside, depth, K)
+    # the supported knee and foot below it: the leg folded into the visible body, not seen
+    assert state[hip] == state[knee] == state[foot] == JOINT_INFERRED
+    assert conf[knee] == conf[foot] == 0.0
+    right = [JOINT_INDEX[f"right_{n}"] for n in ("hip", "knee", "foot")]
+    assert (state[right] == JOINT_TRACKED).all()
+    # each joint on its own support without the chains
+    state, _ = JointStates(JointStateSettings(chains=())).update(joints, 1.0, inside, depth, K)
+    assert state[hip] == JOINT_INFERRED and state[knee] == state[foot] == JOINT_TRACKED

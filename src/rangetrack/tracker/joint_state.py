@@ -11,6 +11,16 @@ The confidence is the support's running mean over the frames (rate ``rate``), di
 ``min_confidence``, and immediately inferred when it leaves the image. A frame without
 foreground (the pose held) marks every joint inferred with confidence 0.
 
+Along a leg the state follows the chain (``chains``, :data:`LEG_STATE_CHAINS`): a knee whose hip
+is inferred, and a foot whose knee is inferred, are inferred too, with at most the parent's
+confidence. Below an unsupported hip (beyond the image's lower edge, behind a desk) the depth
+does not tell which leg a supported disc belongs to: such a "supported" knee or foot is, in
+close-range frames, the leg folded into the visible body (close split, from the same tracks:
+out of view marked inferred 0.935 -> 0.960 on tune, 0.772 -> 0.859 on test; visible ones
+tracked 0.945 -> 0.945, 0.902 -> 0.896). The same rule along the arms (elbow -> hand) costs
+too many visible hands (crossed arms, a hand in front of the other elbow: tracked of visible
+0.945 -> 0.924 on tune), so it is not used.
+
 Mirrors the ground truth's definition of a visible joint in synthetic close-range scenes
 (:func:`rangetrack.synth.closerange.joint_visibility`), on the tracker's own estimate, mask and
 measured depth; the constants are set on the close split's tune part.
@@ -22,8 +32,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
+from ..joints import JOINT_INDEX, JOINT_INFERRED, JOINT_NOT_TRACKED, JOINT_TRACKED, N_JOINTS
 from ._visibility_kernels import joint_support, update_states
+
+#: (parent, child) joint indices, parents first: the child is tracked only while its parent is.
+LEG_STATE_CHAINS: tuple[tuple[int, int], ...] = tuple(
+    (JOINT_INDEX[f"{s}_{p}"], JOINT_INDEX[f"{s}_{c}"]) for s in ("left", "right") for p, c in (("hip", "knee"), ("knee", "foot")))
 
 
 @dataclass(frozen=True)
@@ -40,6 +54,9 @@ class JointStateSettings:
     """Tracked at this confidence or more."""
     rate: float = 0.5
     """The running mean's rate per frame (1: this frame only)."""
+    chains: tuple[tuple[int, int], ...] = LEG_STATE_CHAINS
+    """(parent, child) joint indices, parents first: a child whose parent is inferred is
+    inferred, its confidence at most the parent's (``()``: every joint on its own support)."""
 
 
 class JointStates:
@@ -83,6 +100,10 @@ class JointStates:
         confidence = np.empty(N_JOINTS, np.float32)
         update_states(self._support, self._in_view, self._mean, self._fresh, s.rate, s.full_support,
                       s.min_confidence, state, confidence)
+        for parent, child in s.chains:
+            if state[parent] != JOINT_TRACKED:
+                state[child] = JOINT_INFERRED
+                confidence[child] = min(confidence[child], confidence[parent])
         self._fresh = False
         return state, confidence
 
@@ -95,4 +116,4 @@ class JointStates:
         return state, np.zeros(N_JOINTS, dtype=np.float32)
 
 
-__all__ = ["JointStateSettings", "JointStates"]
+__all__ = ["LEG_STATE_CHAINS", "JointStateSettings", "JointStates"]
