@@ -1,6 +1,7 @@
 """Surfaces in front of the person: a desk's edge cuts the outline, a floor under the feet does not."""
 
 import numpy as np
+import pytest
 
 from rangetrack.camera import Intrinsics
 from rangetrack.tracker.occlusion import front_occluder
@@ -125,3 +126,28 @@ def test_upper_body_mode_and_hidden_legs_keep_the_knees_out_of_view():
             legs = knees + [JOINT_INDEX["left_foot"], JOINT_INDEX["right_foot"]]
             assert (track.joint_state[:, legs] == JOINT_INFERRED).all()
             assert (track.joint_confidence[:, legs] == 0).all()
+
+
+def test_neutral_legs_hang_from_the_hips_of_a_leaning_trunk():
+    from rangetrack.body import default_body_model
+    from rangetrack.body.model import JI
+    from rangetrack.tracker.occlusion import LEG_BONES, neutral_legs
+
+    ref = default_body_model().ref_joints
+    # the reference leaned back by 30 degrees about the left-right axis, shifted; legs folded up
+    a = np.deg2rad(30.0)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(a), -np.sin(a)], [0.0, np.sin(a), np.cos(a)]])
+    x = ref @ rot.T + np.array([0.1, -0.2, 2.0])
+    folded = x.copy()
+    for side in ("left", "right"):
+        hip, knee, foot, toe = (JI[f"{side}_{n}"] for n in ("hip", "knee", "foot", "toe"))
+        folded[[knee, foot, toe]] = folded[hip] + (folded[hip] - x[[knee, foot, toe]]) * 0.9
+    out = neutral_legs(folded, ref)
+    legs = [c for _, c in LEG_BONES]
+    trunk = [j for j in range(len(ref)) if j not in legs]
+    np.testing.assert_array_equal(out[trunk], folded[trunk])  # the trunk and the arms untouched
+    for parent, child in LEG_BONES:  # each bone keeps its length, along the leaned reference's
+        length = np.linalg.norm(folded[child] - folded[parent])
+        assert np.linalg.norm(out[child] - out[parent]) == pytest.approx(length)
+        want = (x[child] - x[parent]) / np.linalg.norm(x[child] - x[parent])
+        np.testing.assert_allclose((out[child] - out[parent]) / length, want, atol=1e-9)

@@ -664,6 +664,13 @@ class TrackerConfig:
     0.956 (0.772 -> 0.883), visible ones tracked 0.945 -> 0.933 (0.902 -> 0.898), knees out of
     view placed out 0.907 -> 0.997 (0.674 -> 0.894); the varied close-range set's tune part
     (Kinect v2, side cuts, clutter; ``benchmarks/make_close_varied.py``) 0.569 -> 0.629."""
+    upper_body_neutral_legs: bool = True
+    """In the upper-body mode, the pose reported for each frame has both legs below the hips laid
+    out as in the standing reference relative to the trunk, each bone keeping its length
+    (:func:`rangetrack.tracker.occlusion.neutral_legs`): the fit's blind legs drift, folded up
+    behind the torso into the image. The fit itself keeps its own legs (they steer the trunk
+    through the links; overwriting them in the tracked state too cost the upper body on the
+    close split's tune part 0.828 -> 0.815, the varied set's test part 0.623 -> 0.568)."""
     jumps: bool = True
     """Jump proposals: evaluate one partial pose from the library each frame besides m = 0."""
     self_collision: bool = True

@@ -31,7 +31,7 @@ from .describe import describe_pose, describe_tracker
 from .inputs import checked_frame, frame_inputs
 from .optimiser import FrameFit, Optimiser
 from .joint_state import JointStates
-from .occlusion import LEG_CAPSULES, LEG_CHAINS, FrontOcclusion, HiddenLimbs, blinded, front_occluder
+from .occlusion import LEG_CAPSULES, LEG_CHAINS, FrontOcclusion, HiddenLimbs, blinded, front_occluder, neutral_legs
 from .placement import Placer
 from .preprocess import FrameData, preprocess
 from .proposals import N_PROPOSALS, Limbs, ProposalContext, ProposalState
@@ -238,6 +238,8 @@ class Tracker:
         if c.upper_body:  # (the legs are never seen: predicted, whatever the depth near them)
             state[self._leg_joints] = JOINT_INFERRED
             confidence[self._leg_joints] = 0.0
+            if c.upper_body_neutral_legs:  # (reported hung from the hips; the fit keeps its own)
+                x = neutral_legs(x, self.body.ref_joints)
         return Pose(x[:N_JOINTS].copy(), x.copy(), self._scale, m, float(g), False, timings, state, confidence)
 
     def _tracking_geometry(self, fd: FrameData, occluder: np.ndarray | None):
