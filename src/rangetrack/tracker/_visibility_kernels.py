@@ -151,3 +151,24 @@ def update_states(support, in_view, mean, fresh, rate, full_support, min_confide
         c = min(1.0, max(0.0, m / full_support))
         confidence[j] = c
         state[j] = 2 if c >= min_confidence else 1
+
+
+@numba.njit(cache=True)
+def lay_out_bones(x, ref, rot, bones, out):
+    """``out`` (J, 3) := ``x`` with each bone ``bones[k]`` = (parent, child), parents first, the
+    child placed at its (new) parent plus the reference's bone direction ``ref[child] -
+    ref[parent]`` turned by ``rot`` (3, 3), at the bone's length in ``x``
+    (:func:`.occlusion.neutral_legs`)."""
+    out[:] = x
+    for k in range(bones.shape[0]):
+        p, c = bones[k, 0], bones[k, 1]
+        bx = ref[c, 0] - ref[p, 0]
+        by = ref[c, 1] - ref[p, 1]
+        bz = ref[c, 2] - ref[p, 2]
+        nb = np.sqrt(bx * bx + by * by + bz * bz)
+        dx = x[c, 0] - x[p, 0]
+        dy = x[c, 1] - x[p, 1]
+        dz = x[c, 2] - x[p, 2]
+        f = np.sqrt(dx * dx + dy * dy + dz * dz) / nb if nb > 0.0 else 0.0
+        for d in range(3):
+            out[c, d] = out[p, d] + f * (rot[d, 0] * bx + rot[d, 1] * by + rot[d, 2] * bz)

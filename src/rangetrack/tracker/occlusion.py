@@ -28,7 +28,7 @@ import numpy as np
 
 from ..body._kernels import body_axes
 from ..body.model import JI as MJ
-from ._visibility_kernels import occluded_below
+from ._visibility_kernels import lay_out_bones, occluded_below
 
 
 @dataclass(frozen=True)
@@ -181,12 +181,13 @@ class HiddenLimbs:
 #: Each leg's bones (parent, child), hip first: the order :func:`neutral_legs` lays them out in.
 LEG_BONES = tuple((MJ[f"{s}_{p}"], MJ[f"{s}_{c}"]) for s in ("left", "right")
                   for p, c in (("hip", "knee"), ("knee", "foot"), ("foot", "toe")))  # fmt: skip
+_LEG_BONES = np.array(LEG_BONES, dtype=np.int64)
 
 
 def _axes(x: np.ndarray) -> np.ndarray:
     """The body's (left, up, forward) unit axes (rows, (3, 3)) of the model joints ``x``."""
     out = np.empty((3, 3))
-    body_axes(np.ascontiguousarray(x, dtype=np.float64), MJ["left_shoulder"], MJ["right_shoulder"], MJ["left_hip"],
+    body_axes(x, MJ["left_shoulder"], MJ["right_shoulder"], MJ["left_hip"],
               MJ["right_hip"], MJ["neck"], out)  # fmt: skip
     return out
 
@@ -199,12 +200,11 @@ def neutral_legs(x: np.ndarray, ref_joints: np.ndarray) -> np.ndarray:
     Blind legs see no data; left to the motion prior and the links they drift anywhere the
     silhouette allows, folded up behind the torso and into the image (the varied close-range
     set's test part, upper-body mode, on a sofa: knees out of view placed out 0.007 and 0.000)."""
-    rot = _axes(x).T @ _axes(ref_joints)  # reference body frame -> this pose's
-    out = x.copy()
-    for parent, child in LEG_BONES:
-        bone = ref_joints[child] - ref_joints[parent]
-        length = float(np.linalg.norm(x[child] - x[parent]))
-        out[child] = out[parent] + rot @ (bone / np.linalg.norm(bone)) * length
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    ref = np.ascontiguousarray(ref_joints, dtype=np.float64)
+    rot = _axes(x).T @ _axes(ref)  # reference body frame -> this pose's
+    out = np.empty_like(x)
+    lay_out_bones(x, ref, rot, _LEG_BONES, out)
     return out
 
 
