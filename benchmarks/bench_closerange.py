@@ -16,6 +16,9 @@ split's (frame, joint) pairs:
 - ``knee out``: knees out of view whose estimate projects out of the image too;
 - ``all``, ``tracked``: every joint, and the joints the track marks tracked, within 10 cm.
 
+With ``--per-joint``, also per joint over the split: the (frame) pairs out of view and those of
+them marked tracked, the visible pairs and those of them marked inferred (where the states fail).
+
 Tune on ``close/tune`` only; ``close/test`` is for reporting.
 """
 
@@ -104,6 +107,21 @@ def figures(runs: list[dict]) -> dict:
     return out
 
 
+def _print_per_joint(runs: list[dict]) -> None:
+    """Per joint: out of view, of them marked tracked; visible, of them marked inferred."""
+    from rangetrack.joints import JOINT_NAMES, JOINT_TRACKED  # noqa: PLC0415
+
+    state = np.concatenate([r["state"] for r in runs])
+    in_view = np.concatenate([r["in_view"] for r in runs])
+    visible = np.concatenate([r["visible"] for r in runs])
+    tracked = state == JOINT_TRACKED
+    print(f"{'joint':16s} {'out':>6s} {'tracked':>8s} {'visible':>8s} {'inferred':>8s}")
+    for j, name in enumerate(JOINT_NAMES):
+        out, vis = ~in_view[:, j], visible[:, j]
+        print(f"{name:16s} {np.count_nonzero(out):6d} {np.count_nonzero(out & tracked[:, j]):8d} "
+              f"{np.count_nonzero(vis):8d} {np.count_nonzero(vis & ~tracked[:, j]):8d}")
+
+
 COLUMNS = ("all", "tracked", "upper", "upper_visible", "upper_hands", "reach", "reach_in_front", "inferred_of_out",
            "tracked_of_visible", "tracked_precision", "knee_out")  # fmt: skip
 
@@ -117,6 +135,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", metavar="OUT.json", help="also write the figures here")
     ap.add_argument("--tracks", metavar="DIR", help="also write each sequence's track into DIR (same file names)")
+    ap.add_argument("--per-joint", action="store_true", help="also the states' misses per joint")
     ap.add_argument("--from-tracks", metavar="DIR", help="score the tracks in DIR (as --tracks writes them) instead of tracking")
     args = ap.parse_args()
     changes = parse_set(args.set)
@@ -141,6 +160,8 @@ def main() -> None:
           f"({pooled['reach_pairs']} pairs); out of view marked inferred {pooled['inferred_of_out']:.3f}, visible marked "
           f"tracked {pooled['tracked_of_visible']:.3f}; knees out of view placed out {pooled['knee_out']:.3f} "
           f"({pooled['knee_out_pairs']} pairs); all joints {pooled['all']:.3f}, tracked joints {pooled['tracked']:.3f}")
+    if args.per_joint:
+        _print_per_joint(runs)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump({"split": args.split, "preset": args.preset, "changes": {k: repr(v) for k, v in changes.items()},
