@@ -37,7 +37,8 @@ from ._visibility_kernels import joint_support, update_states
 
 #: (parent, child) joint indices, parents first: the child is tracked only while its parent is.
 LEG_STATE_CHAINS: tuple[tuple[int, int], ...] = tuple(
-    (JOINT_INDEX[f"{s}_{p}"], JOINT_INDEX[f"{s}_{c}"]) for s in ("left", "right") for p, c in (("hip", "knee"), ("knee", "foot")))
+    (JOINT_INDEX[f"{s}_{p}"], JOINT_INDEX[f"{s}_{c}"])
+    for s in ("left", "right") for p, c in (("hip", "knee"), ("knee", "foot")))  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -208,5 +208,6 @@ def neutral_legs(x: np.ndarray, ref_joints: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["BLIND_RADIUS", "LEG_BONES", "neutral_legs", "LEG_CAPSULES", "LEG_CHAINS", "FrontOcclusion", "HiddenLimbs", "OcclusionSettings",
+__all__ = ["BLIND_RADIUS", "LEG_BONES", "LEG_CAPSULES", "LEG_CHAINS", "FrontOcclusion", "HiddenLimbs", "OcclusionSettings",
+           "neutral_legs",
            "blinded", "front_occluder"]
