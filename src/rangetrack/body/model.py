@@ -43,7 +43,8 @@ from ..resources import BODY_XML, data_path
 MODEL_JOINT_NAMES: tuple[str, ...] = JOINT_NAMES + ("left_toe", "right_toe")
 JI: dict[str, int] = {n: i for i, n in enumerate(MODEL_JOINT_NAMES)}
 N_MODEL_JOINTS = len(MODEL_JOINT_NAMES)
-#: How far below the ankle centre the foot capsule starts, along the shank (metres).
+#: How far below the ankle centre the foot capsule starts, along the shank (metres), in the
+#: XML's body (:attr:`BodyGeometry.heel_drop` is the prototype's).
 HEEL_DROP = 0.03
 UPPER_ARM_FRACTION = 0.186 / (0.186 + 0.146)
 TRUNK = {"neck", "torso", "left_shoulder", "right_shoulder", "left_hip", "right_hip"}
@@ -54,6 +55,59 @@ CAM_FROM_XML = np.diag([1.0, -1.0, -1.0])
 
 #: Number of joints an end point of a capsule may combine.
 ANCHORS = 3
+
+
+@dataclass(frozen=True)
+class BodyGeometry:
+    """Where the prototype departs from the humanoid XML: its trunk's proportions and girth, the
+    upper arm and the heel (metres at scale h = 1, the XML body's size, 1.70 m tall).
+
+    The XML's capsule humanoid is a simulation body, not a measured one; these bring its joints
+    and surfaces to where people's are (every default is a measured figure: see each field).
+    ``BodyGeometry.xml()`` is the XML's own body (the prototype of earlier versions).
+
+    Attributes
+    ----------
+    shoulder_drop : float
+        The shoulder joints lie this far below the XML's (which sit level with the base of the
+        neck), the arms moving with them.
+    neck_rise : float
+        The neck joint lies this far above the shoulders' midpoint (the XML: level with them).
+    head_rise : float
+        The head's centre (and its capsule) this far above the XML's.
+    hip_rise : float
+        The hip joints this far above the XML's, the legs moving with them.
+    hip_half_width : float or None
+        Lateral distance of each hip joint from the midline (None: the XML's).
+    upper_arm : float or None
+        Shoulder-to-elbow length, the forearm keeping its own (None: Winter's ratio of the XML's
+        shoulder-to-wrist line, :data:`UPPER_ARM_FRACTION`).
+    trunk_radii : tuple of 3 floats or None
+        Radii of the chest, belly and pelvis capsules (None: the XML geoms').
+    trunk_half : tuple of 3 floats
+        Half-lengths of the chest, belly and pelvis capsules (they lie across the body).
+    heel_drop : float
+        How far below the ankle centre the foot capsule starts, along the shank.
+    """
+
+    shoulder_drop: float = 0.0
+    neck_rise: float = 0.0
+    head_rise: float = 0.0
+    hip_rise: float = 0.0
+    hip_half_width: float | None = None
+    upper_arm: float | None = None
+    trunk_radii: tuple | None = None
+    trunk_half: tuple = (0.06, 0.06, 0.07)
+    heel_drop: float = 0.03
+
+    @classmethod
+    def xml(cls) -> "BodyGeometry":
+        """The humanoid XML's body as it is (the prototype of versions before the mesh bodies)."""
+        return cls()
+
+
+#: The prototype's departures from the XML (:class:`BodyGeometry`; see its fields' figures).
+PROTOTYPE_GEOMETRY = BodyGeometry.xml()
 
 
 def read_default_rest_pose() -> tuple[dict[str, np.ndarray], dict[str, tuple[np.ndarray, float]]]:
@@ -190,7 +244,8 @@ def _affine_weights(point: np.ndarray, anchors: np.ndarray) -> np.ndarray:
     return w
 
 
-def _reference_joints_xml(bodies, geoms) -> np.ndarray:
+def _reference_joints_xml(bodies, geoms, geometry: BodyGeometry | None = None) -> np.ndarray:
+    g = geometry or BodyGeometry.xml()
     j = np.zeros((N_MODEL_JOINTS, 3))
     for side, s in (("left", "l"), ("right", "r")):
         j[JI[f"{side}_shoulder"]] = bodies[f"{s}humerus"]
@@ -207,8 +262,22 @@ def _reference_joints_xml(bodies, geoms) -> np.ndarray:
         # 0.186 H, forearm 0.146 H): otherwise a straight arm's elbow sits ~5 cm off.
         sh, ha = j[JI[f"{side}_shoulder"]], j[JI[f"{side}_hand"]]
         j[JI[f"{side}_elbow"]] = sh + UPPER_ARM_FRACTION * (ha - sh)
-    j[JI["neck"]] = 0.5 * (j[JI["left_shoulder"]] + j[JI["right_shoulder"]])
-    j[JI["head"]] = geoms["head"][0]
+        if g.upper_arm is not None:
+            fore = float(np.linalg.norm(ha - j[JI[f"{side}_elbow"]]))
+            d = (ha - sh) / np.linalg.norm(ha - sh)
+            j[JI[f"{side}_elbow"]] = sh + g.upper_arm * d
+            j[JI[f"{side}_hand"]] = j[JI[f"{side}_elbow"]] + fore * d
+        for p in ("shoulder", "elbow", "hand"):
+            j[JI[f"{side}_{p}"], 1] -= g.shoulder_drop
+        for p in ("hip", "knee", "foot", "toe"):
+            j[JI[f"{side}_{p}"], 1] += g.hip_rise
+        if g.hip_half_width is not None:
+            sx = 1.0 if side == "left" else -1.0
+            shift = sx * g.hip_half_width - j[JI[f"{side}_hip"], 0]
+            for p in ("hip", "knee", "foot", "toe"):
+                j[JI[f"{side}_{p}"], 0] += shift
+    j[JI["neck"]] = 0.5 * (j[JI["left_shoulder"]] + j[JI["right_shoulder"]]) + np.array([0.0, g.neck_rise, 0.0])
+    j[JI["head"]] = geoms["head"][0] + np.array([0.0, g.head_rise, 0.0])
     pelvis = 0.5 * (j[JI["left_hip"]] + j[JI["right_hip"]])
     j[JI["torso"]] = 0.5 * (j[JI["neck"]] + pelvis)
     return j
@@ -240,16 +309,22 @@ def _rest_pose(j_xml: np.ndarray) -> np.ndarray:
     return j
 
 
-def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
+def build_body_model(xml_path: str | os.PathLike | None = None, geometry: BodyGeometry | None = None) -> BodyModel:
     """Build the prototypical body from a humanoid XML (see the module docstring).
 
-    ``xml_path`` None reads ``$RANGETRACK_BODY_XML`` when set, else the bundled humanoid.
+    ``xml_path`` None reads ``$RANGETRACK_BODY_XML`` when set, else the bundled humanoid;
+    ``geometry`` None is :data:`PROTOTYPE_GEOMETRY` (``BodyGeometry.xml()``: the XML's body as
+    it is).
     """
+    geometry = PROTOTYPE_GEOMETRY if geometry is None else geometry
     bodies, geoms = read_mujoco_rest_pose(xml_path) if xml_path else read_default_rest_pose()
-    j_xml = _reference_joints_xml(bodies, geoms)
+    j_xml = _reference_joints_xml(bodies, geoms, geometry)
     rest_xml = _rest_pose(j_xml)
     r = {name: geoms[name][1] for name in geoms}
+    if geometry.trunk_radii is not None:
+        r["thorax"], r["upperback"], r["root_geom"] = (float(v) for v in geometry.trunk_radii)
     y_of = lambda name: float(geoms[name][0][1])  # noqa: E731
+    y_shift = {"upperneck": geometry.head_rise}
     neck, torso = rest_xml[JI["neck"]], rest_xml[JI["torso"]]
     lsh, rsh = rest_xml[JI["left_shoulder"]], rest_xml[JI["right_shoulder"]]
     lhip, rhip = rest_xml[JI["left_hip"]], rest_xml[JI["right_hip"]]
@@ -260,18 +335,17 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
 
     caps = []  # (name, pointA, anchorsA, pointB, anchorsB, radius)
     caps.append(("head", head, ["head"], head, ["head"], r["head"] + 0.005))
-    neck_top = at(y_of("upperneck"), 0.0)
+    neck_top = at(y_of("upperneck") + y_shift["upperneck"], 0.0)
     neck_low = at(0.5 * (y_of("lowerneck") + neck[1]), 0.0)
     caps.append(("neck", neck_top, ["head", "neck"], neck_low, ["neck", "torso"], r["upperneck"] + 0.01))
     # The chest, upper back and pelvis are lateral capsules at the XML geoms' heights, spanning the
     # geoms' half-lengths; their ends follow the shoulders (chest) or the hips (pelvis).
-    for name, geom, a_left, a_right in (
+    for (name, geom, a_left, a_right), half in zip((
         ("chest", "thorax", ["neck", "torso", "left_shoulder"], ["neck", "torso", "right_shoulder"]),
         ("belly", "upperback", ["torso", "left_hip", "neck"], ["torso", "right_hip", "neck"]),
         ("pelvis", "root_geom", ["torso", "left_hip", "right_hip"], ["torso", "right_hip", "left_hip"]),
-    ):
-        half = 0.06 if geom != "root_geom" else 0.07
-        y = y_of(geom)
+    ), geometry.trunk_half):
+        y = y_of(geom) + y_shift.get(geom, 0.0)
         caps.append((name, at(y, half), a_left, at(y, -half), a_right, r[geom]))
     caps.append(("shoulders", lsh, ["left_shoulder"], rsh, ["right_shoulder"], r["lhumerus"] + 0.01))
     for side, s in (("left", "l"), ("right", "r")):
@@ -288,7 +362,7 @@ def build_body_model(xml_path: str | os.PathLike | None = None) -> BodyModel:
         # an end point extrapolated along the shank) to the toes
         toe = rest_xml[JI[f"{side}_toe"]]
         shank_dir = (an - kn) / np.linalg.norm(an - kn)
-        caps.append((f"{side}_foot", an + HEEL_DROP * shank_dir, [f"{side}_knee", f"{side}_foot"], toe,
+        caps.append((f"{side}_foot", an + geometry.heel_drop * shank_dir, [f"{side}_knee", f"{side}_foot"], toe,
                      [f"{side}_toe"], 0.04))
 
     c = len(caps)
