@@ -19,6 +19,13 @@ T-pose with the legs spread 20 degrees):
   upperback 0.09, root 0.1, femur 0.07 (0.085 at the top), tibia 0.04, humerus 0.042, radius
   0.03, hand ellipsoid 0.035-0.045.  Torso capsules are placed at the XML geoms' heights.
 
+The XML's humanoid is a simulation body, not a measured one: its trunk is thinner than people's
+(a capsule model fitted to a real trunk's front puts the joints in front of the real ones: 5-6
+cm on MakeHuman's mesh bodies, 2-3 cm on the primitive ones, ``benchmarks/bench_joint_bias.py``),
+its shoulders sit level with the base of the neck.  :data:`PROTOTYPE_GEOMETRY` (a
+:class:`BodyGeometry`) moves those towards people's; ``BodyGeometry.xml()`` is the XML's body
+as it is, the prototype of earlier versions.
+
 The model's state is the 15 canonical joints in camera coordinates.  A capsule's two end points
 are fixed affine combinations of up to three joints (weights found once from the reference
 pose), so the torso can have volume and the hands can extend beyond the wrists without extra
@@ -106,8 +113,27 @@ class BodyGeometry:
         return cls()
 
 
-#: The prototype's departures from the XML (:class:`BodyGeometry`; see its fields' figures).
-PROTOTYPE_GEOMETRY = BodyGeometry.xml()
+#: The prototype's departures from the XML (:class:`BodyGeometry`).  Measured, not tuned: the
+#: trunk capsules as deep and as wide as the two synthetic bodies' trunks at the capsules'
+#: heights (MakeHuman's mesh, mean of 10 shapes, and the primitive body at girth 1, 1.75 m tall:
+#: half-depths 9.7 / 10.8 cm at the chest, 9.5 / 10.2 at the belly, 10.5 / 11.2 at the pelvis,
+#: against the XML's 8.3, 7.9, 8.8 after ``optimiser.radius_scale``; half-widths 15.7 / 15.8,
+#: 13.9 / 13.8, about 16 / 16.8), so radii (0.116, 0.112, 0.12) and half-lengths (0.054,
+#: 0.039, 0.057) at h = 1; the joints halfway from the XML's towards where both bodies put them
+#: (fractions of the height: shoulders 0.131-0.133 above the torso joint, the XML 0.154; neck
+#: 0.012 above the shoulders, the XML level with them; head centre 0.26-0.273, the XML 0.259;
+#: hips 0.143-0.145 below it, the XML 0.154, and 0.05-0.061 from the midline, the XML 0.060;
+#: upper arm 0.146 (the mesh rig) and 0.186 (Winter's, the primitive skeleton), the XML 0.181:
+#: 0.173 keeps both within the link tolerance), the hips all the way.  Tune splits (pooled
+#: fraction of joints within 10 cm, mesh bodies / primitive bodies; ``python
+#: benchmarks/tune_tracker.py SET --body ...``): the XML's body 0.835 / 0.930; the trunk alone
+#: 0.848 / 0.930; the joints all the way (shoulders 0.036 lower, neck 0.02 above them, head 0.012
+#: up, upper arm 0.282) 0.879 / 0.917; these 0.874 / 0.924; these with the XML's upper arm 0.879 /
+#: 0.920; the heel 0.05 below the ankle (with the joints all the way) 0.880 on mesh bodies, not
+#: kept.  The mean joint error on the mesh tune split 7.1 -> 6.3 cm.
+PROTOTYPE_GEOMETRY = BodyGeometry(shoulder_drop=0.018, neck_rise=0.01, head_rise=0.006, hip_rise=0.017,
+                                  hip_half_width=0.094, upper_arm=0.294, trunk_radii=(0.116, 0.112, 0.12),
+                                  trunk_half=(0.054, 0.039, 0.057))
 
 
 def read_default_rest_pose() -> tuple[dict[str, np.ndarray], dict[str, tuple[np.ndarray, float]]]:
