@@ -54,3 +54,15 @@ def test_trunk_capsules_and_heel(xml_body):
     pa, pb = body.endpoints(body.ref_joints)
     for i, j in body.collision_pairs:
         assert capsule_capsule_distance(pa[i], pb[i], body.cap_r[i], pa[j], pb[j], body.cap_r[j])[0] > 0
+
+
+def test_the_prototype_is_deeper_than_the_xml_body(xml_body):
+    from rangetrack.body.model import PROTOTYPE_GEOMETRY, default_body_model
+
+    body = default_body_model()
+    assert np.array_equal(body.ref_joints, build_body_model(geometry=PROTOTYPE_GEOMETRY).ref_joints)
+    for name in ("chest", "belly", "pelvis"):
+        assert _capsule(body, name)[2] > _capsule(xml_body, name)[2]
+    # the shoulders below the neck, as people's are
+    assert body.ref_joints[JI["left_shoulder"], 1] > body.ref_joints[JI["neck"], 1]
+    assert xml_body.ref_joints[JI["left_shoulder"], 1] == pytest.approx(xml_body.ref_joints[JI["neck"], 1])

@@ -3,6 +3,8 @@
 from .model import (
     ARM_CONFIGURATIONS,
     MODEL_JOINT_NAMES,
+    PROTOTYPE_GEOMETRY,
+    BodyGeometry,
     BodyModel,
     arm_proposal,
     body_frame,
@@ -15,6 +17,8 @@ from .model import (
 __all__ = [
     "ARM_CONFIGURATIONS",
     "MODEL_JOINT_NAMES",
+    "PROTOTYPE_GEOMETRY",
+    "BodyGeometry",
     "BodyModel",
     "arm_proposal",
     "body_frame",

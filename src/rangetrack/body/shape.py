@@ -71,22 +71,28 @@ _CAPSULE_LINK = {
 #: Per bone, the true (anatomical) bone length over the estimate of :class:`ShapeEstimator` (the
 #: distance between the capsule model's fitted joint centres, which a shank's fit puts at the
 #: foot capsule's centre and a neck-torso fit where the chest capsule sits): the median over
-#: the ``tune/`` split's 15 sequences, whole, with ``shape_adaptation`` at its defaults
-#: (``benchmarks/calibrate_shape.py /work/data/bench/tune``; never the test split nor the
-#: extreme-proportions set).
+#: the mesh bodies' ``tune/`` split's 15 sequences, whole, with ``shape_adaptation`` at its
+#: defaults and the prototype of :data:`rangetrack.body.model.PROTOTYPE_GEOMETRY`
+#: (``rangetrack synth --benchmark DIR --body mesh``, then ``benchmarks/calibrate_shape.py
+#: DIR/tune``; never a test split).  Learned on people-shaped bodies (MakeHuman's, whose
+#: joints are a rig's), not on the primitive ones: their rig's upper arm is 0.146 of the height
+#: against the primitive skeleton's 0.186 (``upper_arm`` 0.907 here), its hips wider (0.122 of
+#: the height against 0.100: ``hip_width`` 1.172).  The quartiles over the sequences span
+#: 2-5 % about each median.
 FIT_TO_BONE: dict[str, float] = {
-    "head_neck": 0.979, "neck_torso": 1.062, "neck_shoulder": 0.964, "shoulder_width": 1.005,
-    "shoulder_torso": 0.990, "torso_hip": 0.903, "hip_width": 0.908, "upper_arm": 1.037, "forearm": 0.939,
-    "thigh": 1.059, "shank": 0.920}
+    "head_neck": 1.045, "neck_torso": 1.084, "neck_shoulder": 0.965, "shoulder_width": 0.971,
+    "shoulder_torso": 0.966, "torso_hip": 1.067, "hip_width": 1.172, "upper_arm": 0.907, "forearm": 0.991,
+    "thigh": 0.957, "shank": 0.923}
 #: Per bone, the true bone length over h times the prototype's link length (same runs): a bone
 #: never measured is reported as this times h times the prototype's.
 PROTOTYPE_TO_BONE: dict[str, float] = {
-    "head_neck": 1.094, "neck_torso": 0.946, "neck_shoulder": 1.006, "shoulder_width": 0.999,
-    "shoulder_torso": 0.913, "torso_hip": 0.933, "hip_width": 0.839, "upper_arm": 1.034, "forearm": 1.034,
-    "thigh": 1.037, "shank": 1.014}
+    "head_neck": 1.172, "neck_torso": 0.986, "neck_shoulder": 0.980, "shoulder_width": 0.975,
+    "shoulder_torso": 0.961, "torso_hip": 1.009, "hip_width": 1.103, "upper_arm": 0.825, "forearm": 1.018,
+    "thigh": 0.969, "shank": 1.033}
 #: Relative spread of a person's bone about h times the prototype's (the prior of
 #: :meth:`ShapeEstimator.bone_lengths`), and of the calibration :data:`FIT_TO_BONE` between
-#: people (the tune split's quartiles span about +-2 %).
+#: people (the primitive tune split's quartiles spanned about +-2 %, the mesh one's 2-5 %; not
+#: re-tuned).
 BONE_PRIOR_SD = 0.05
 BONE_CALIBRATION_SD = 0.025
 
