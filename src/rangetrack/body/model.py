@@ -130,7 +130,10 @@ class BodyGeometry:
 #: 0.848 / 0.930; the joints all the way (shoulders 0.036 lower, neck 0.02 above them, head 0.012
 #: up, upper arm 0.282) 0.879 / 0.917; these 0.874 / 0.924; these with the XML's upper arm 0.879 /
 #: 0.920; the heel 0.05 below the ankle (with the joints all the way) 0.880 on mesh bodies, not
-#: kept.  The mean joint error on the mesh tune split 7.1 -> 6.3 cm.
+#: kept.  The mean joint error on the mesh tune split 7.1 -> 6.3 cm.  Test splits (checked once):
+#: mesh bodies 0.773 -> 0.841, primitive bodies 0.877 -> 0.874; the close split (``rangetrack
+#: synth --benchmark DIR --only close``) swings either way: close/tune 0.552 -> 0.496, close/test
+#: 0.438 -> 0.473.
 PROTOTYPE_GEOMETRY = BodyGeometry(shoulder_drop=0.018, neck_rise=0.01, head_rise=0.006, hip_rise=0.017,
                                   hip_half_width=0.094, upper_arm=0.294, trunk_radii=(0.116, 0.112, 0.12),
                                   trunk_half=(0.054, 0.039, 0.057))
