@@ -28,11 +28,13 @@ def arm_seq():
     return arm_motion_sequence(frames=30)
 
 
-def test_converges_to_a_non_prototype_subjects_bones():
+def test_converges_to_a_non_prototype_subjects_bones(xml_prototype):
     """A rendered subject with long arms and short legs (not the renderer's
     surfaces, not the tracker's capsules): after 2 s the bones the build changed are closer to
     the truth than h times the prototype's (the arms: at most half as far), and within 1.5 cm of
-    it."""
+    it.  (With the prototype shaped like people, whose upper arm is 0.173 of the height, this
+    subject's, 1.06 x 0.186, lies beyond the link tolerance: held at its end, it is measured in 5
+    frames, not 10.)"""
     subject = Subject(height=1.62, girth=1.1, build=Build(leg=0.94, arm=1.06, shoulder=1.12, hip=1.0))
     seq = make_sequence("wave", frames=60, seed=6016, subject=subject)
     tracker = Tracker(CFG, seq.intrinsics)
