@@ -1,7 +1,7 @@
 """The close-range figures of the tracker on the close split (issue 26), per sequence and pooled.
 
 Usage: ``python benchmarks/bench_closerange.py [SET_DIR] [--split close/test] [--preset full]
-[--set field=value ...] [--jobs 2] [--json OUT.json] [--tracks DIR | --from-tracks DIR]``
+[--set field=value ...] [--body field=value ...|xml] [--jobs 2] [--json OUT.json] [--tracks DIR | --from-tracks DIR]``
 
 Every sequence of ``SET_DIR/SPLIT`` (``rangetrack synth --benchmark DIR --only close`` writes
 ``close/tune`` and ``close/test``) is tracked whole; printed per sequence and pooled over the
@@ -35,17 +35,19 @@ import json  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
-from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
+from _fields import parse_body, parse_set, use_prototype  # noqa: E402  (benchmarks/_fields.py, beside this script)
 
 GROUPS = {"head": ("head",), "neck": ("neck",), "torso": ("torso",),
           "shoulders": ("left_shoulder", "right_shoulder"), "elbows": ("left_elbow", "right_elbow"),
           "hands": ("left_hand", "right_hand")}  # fmt: skip
 
 
-def _run(args: tuple[str, str, dict, str | None]) -> dict:
-    """Track one sequence; the arrays the figures need (the track written to ``tracks`` if given)."""
-    path, preset, changes, tracks, given = args
+def _run(args: tuple[str, str, dict, str | None, str | None, dict]) -> dict:
+    """Track one sequence; the arrays the figures need (the track written to ``tracks`` if given),
+    with the prototype of ``--body`` (``use_prototype``)."""
+    path, preset, changes, tracks, given, body = args
     os.nice(10)
+    use_prototype(body)
     from rangetrack.io import load_sequence_npz, load_track_npz, save_track_npz  # noqa: PLC0415
     from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
 
@@ -132,6 +134,8 @@ def main() -> None:
     ap.add_argument("--split", default="close/tune")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE")
+    ap.add_argument("--body", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="the prototype's geometry (BodyGeometry fields of PROTOTYPE_GEOMETRY), or xml: the XML's body")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", metavar="OUT.json", help="also write the figures here")
     ap.add_argument("--tracks", metavar="DIR", help="also write each sequence's track into DIR (same file names)")
@@ -145,7 +149,7 @@ def main() -> None:
     with ProcessPoolExecutor(args.jobs) as pool:
         if args.tracks:
             os.makedirs(args.tracks, exist_ok=True)
-        runs = list(pool.map(_run, [(f, args.preset, changes, args.tracks, args.from_tracks) for f in files]))
+        runs = list(pool.map(_run, [(f, args.preset, changes, args.tracks, args.from_tracks, parse_body(args.body)) for f in files]))
     print(f"{'sequence':48s} " + " ".join(f"{c[:8]:>8s}" for c in COLUMNS))
     per = {}
     for r in runs:
@@ -153,7 +157,7 @@ def main() -> None:
         print(f"{r['name']:48s} " + " ".join(f"{f[c]:8.3f}" for c in COLUMNS))
     pooled = figures(runs)
     print(f"{'# pooled ' + args.split:48s} " + " ".join(f"{pooled[c]:8.3f}" for c in COLUMNS))
-    print(f"# {args.split} {args.preset} {changes}: upper body {pooled['upper']:.3f} (visible ones "
+    print(f"# {args.split} {args.preset} {changes} body {parse_body(args.body)}: upper body {pooled['upper']:.3f} (visible ones "
           f"{pooled['upper_visible']:.3f}; "
           + ", ".join(f"{g} {pooled['upper_' + g]:.3f}" for g in GROUPS)
           + f"); reaching hands {pooled['reach']:.3f} within 10 cm, {pooled['reach_in_front']:.3f} in front of the torso "

@@ -24,24 +24,13 @@ import glob  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
-from _fields import parse_set  # noqa: E402  (benchmarks/_fields.py, beside this script)
-
-
-def _prototype(body: dict) -> None:
-    """Make the prototype of ``--body`` the default body of this process."""
-    import dataclasses  # noqa: PLC0415
-
-    from rangetrack.body import model  # noqa: PLC0415
-
-    geometry = model.BodyGeometry.xml() if body.get("xml") else dataclasses.replace(model.PROTOTYPE_GEOMETRY, **body)
-    model._DEFAULT = model.build_body_model(geometry=geometry)
+from _fields import parse_body, parse_set, use_prototype  # noqa: E402  (benchmarks/_fields.py, beside this script)
 
 
 def _run(args: tuple[str, str, dict, dict]) -> tuple[str, np.ndarray]:
     path, preset, changes, body = args
     os.nice(10)
-    if body:
-        _prototype(body)
+    use_prototype(body)
     from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
     from rangetrack.io import load_sequence_npz  # noqa: PLC0415
     from rangetrack.tracker import TrackerConfig, track_sequence  # noqa: PLC0415
@@ -63,7 +52,7 @@ def main() -> None:
     from rangetrack.evaluation.metrics import accuracy, mean_error, per_joint_accuracy  # noqa: PLC0415
 
     changes = parse_set(args.set)
-    body = {"xml": True} if args.body == ["xml"] else parse_set(args.body)
+    body = parse_body(args.body)
     files = sorted(glob.glob(os.path.join(args.set_dir, args.split, "*.npz")))
     if not files:
         raise SystemExit(f"no sequences in {os.path.join(args.set_dir, args.split)}")
