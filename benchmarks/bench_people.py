@@ -161,7 +161,14 @@ def main() -> int:
     ap.add_argument("--no-alone", action="store_true", help="skip tracking each person alone (no ratios)")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write every figure to OUT (JSON)")
+    ap.add_argument("--body", nargs="*", default=[], metavar="FIELD=VALUE",
+                    help="the prototype's geometry (BodyGeometry fields of PROTOTYPE_GEOMETRY), or xml: the XML's body")
     args = ap.parse_args()
+    if args.body:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from _fields import parse_body, use_prototype  # noqa: PLC0415  (benchmarks/_fields.py)
+
+        use_prototype(parse_body(args.body))
 
     from rangetrack.evaluation.metrics import joint_errors  # noqa: PLC0415
     from rangetrack.evaluation.people import evaluate_people, ignore_hidden  # noqa: PLC0415
