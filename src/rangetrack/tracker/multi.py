@@ -9,7 +9,7 @@ from typing import Iterator
 import cv2
 import numpy as np
 
-from ..camera import Intrinsics
+from ..camera import Intrinsics, project
 from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
 from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
@@ -398,9 +398,9 @@ class MultiTracker:
         k = self.intrinsics
         z = joints[:, 2]
         ok = np.isfinite(joints).all(axis=1) & (z > 0.1)
-        zs = np.where(ok, z, 1.0)
-        u = np.floor(k.fx * joints[:, 0] / zs + k.cx + 0.5)
-        v = np.floor(k.fy * joints[:, 1] / zs + k.cy + 0.5)
+        at = joints.copy()
+        at[:, 2] = np.where(ok, z, 1.0)  # (the rows not ok are left out below)
+        u, v = np.floor(project(at, k) + 0.5).T
         h, w = self.shape
         ok &= (u >= 0) & (u < w) & (v >= 0) & (v < h)
         if not ok.any():
@@ -472,7 +472,7 @@ class MultiTracker:
         if not (np.isfinite(joints).all() and (z > 0.1).all()):
             return False
         k = self.intrinsics
-        u, v = k.fx * joints[:, 0] / z + k.cx, k.fy * joints[:, 1] / z + k.cy
+        u, v = project(joints, k).T
         m = BOX_MARGIN_M * k.fx / float(z.mean())
         h, w = self.shape
         r0, r1 = int(max(v.min() - m, 0)), int(min(v.max() + m + 1, h))
