@@ -14,7 +14,9 @@ split's (frame, joint) pairs:
 - ``inferred|out``: joints out of view that the track marks inferred; ``tracked|visible``:
   visible joints marked tracked (``Track.states()``: a track without states is all tracked);
 - ``knee out``: knees out of view whose estimate projects out of the image too;
-- ``all``, ``tracked``: every joint, and the joints the track marks tracked, within 10 cm.
+- ``all``, ``tracked``: every joint, and the joints the track marks tracked, within 10 cm;
+- ``h_ratio``: the scale h acquired on the first frame over the true one (the subject's height
+  over the prototype's at h = 1); pooled, the median ratio and the median of |ratio - 1|.
 
 With ``--per-joint``, also per joint over the split: the (frame) pairs out of view and those of
 them marked tracked, the visible pairs and those of them marked inferred (where the states fail).
@@ -58,7 +60,11 @@ def _run(args: tuple[str, str, dict, str | None, str | None, dict]) -> dict:
         track = track_sequence(seq, TrackerConfig.preset(preset).with_(**changes))
     if tracks:
         save_track_npz(track, os.path.join(tracks, os.path.basename(path)))
-    return {"name": os.path.basename(path)[:-4], "estimate": track.joints, "truth": seq.joints,
+    from rangetrack.body import default_body_model  # noqa: PLC0415
+
+    # the acquired scale h over the true one (the subject's height over the prototype's at h = 1)
+    h_ratio = float(track.scale[0]) * default_body_model().height / float(seq.extras["subject_height"])
+    return {"name": os.path.basename(path)[:-4], "estimate": track.joints, "truth": seq.joints, "h_ratio": h_ratio,
             "state": track.states(), "in_view": seq.extras["joint_in_view"], "visible": seq.extras["joint_visible"],
             "intrinsics": tuple(seq.intrinsics), "size": (seq.width, seq.height)}  # fmt: skip
 
@@ -105,6 +111,9 @@ def figures(runs: list[dict]) -> dict:
         "tracked_precision": frac(visible, state == JOINT_TRACKED),
         "knee_out_pairs": sum(knee_pairs),
         "knee_out": pooled(knee_out, knee_pairs),
+        # the acquired h's relative error (first frame), the median over the sequences
+        "h_err": float(np.median([abs(r["h_ratio"] - 1.0) for r in runs])) if "h_ratio" in runs[0] else float("nan"),
+        "h_ratio": float(np.median([r["h_ratio"] for r in runs])) if "h_ratio" in runs[0] else float("nan"),
     }
     return out
 
@@ -125,7 +134,7 @@ def _print_per_joint(runs: list[dict]) -> None:
 
 
 COLUMNS = ("all", "tracked", "upper", "upper_visible", "upper_hands", "reach", "reach_in_front", "inferred_of_out",
-           "tracked_of_visible", "tracked_precision", "knee_out")  # fmt: skip
+           "tracked_of_visible", "tracked_precision", "knee_out", "h_ratio")  # fmt: skip
 
 
 def main() -> None:
@@ -163,7 +172,8 @@ def main() -> None:
           + f"); reaching hands {pooled['reach']:.3f} within 10 cm, {pooled['reach_in_front']:.3f} in front of the torso "
           f"({pooled['reach_pairs']} pairs); out of view marked inferred {pooled['inferred_of_out']:.3f}, visible marked "
           f"tracked {pooled['tracked_of_visible']:.3f}; knees out of view placed out {pooled['knee_out']:.3f} "
-          f"({pooled['knee_out_pairs']} pairs); all joints {pooled['all']:.3f}, tracked joints {pooled['tracked']:.3f}")
+          f"({pooled['knee_out_pairs']} pairs); all joints {pooled['all']:.3f}, tracked joints {pooled['tracked']:.3f}; "
+          f"acquired h over the true one: median {pooled['h_ratio']:.3f}, median error {pooled['h_err']:.3f}")
     if args.per_joint:
         _print_per_joint(runs)
     if args.json:

@@ -116,7 +116,7 @@ def run(args) -> int:
         items = b.with_body(chosen("single", b.BENCHMARK, b.QUICK), args.body)
         if args.body == "mesh" and not args.quick and args.only in (None, "single"):
             items = items + b.PRIMITIVES_TEST
-        close_items = chosen("close", b.CLOSE_BENCHMARK, b.CLOSE_QUICK)
+        close_items = b.with_body(chosen("close", b.CLOSE_BENCHMARK, b.CLOSE_QUICK), args.body)
         start = time.perf_counter()
         written = b.write_benchmark(args.benchmark, workers=jobs_from_args(args), items=items,
                                     people=b.with_body(chosen("people", b.PEOPLE_BENCHMARK, b.PEOPLE_QUICK), args.body),

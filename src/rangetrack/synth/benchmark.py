@@ -187,6 +187,7 @@ class CloseItem:
     frames: int = 240
     side: str | None = None
     near_clutter: int = 0
+    body: str = "primitives"
 
     @property
     def name(self) -> str:
@@ -249,7 +250,7 @@ def _make_close(item: CloseItem, out_dir: str) -> dict:
 
     seq = make_close_sequence(item.motion, item.setting, item.cut, frames=item.frames, seed=item.seed,
                               sensor=item.sensor, resolution=item.resolution, side=item.side,
-                              near_clutter=item.near_clutter)  # fmt: skip
+                              near_clutter=item.near_clutter, body=item.body)  # fmt: skip
     rel = f"close/{item.split}/{item.name}.npz"
     save_sequence_npz(seq, Path(out_dir) / rel)
     in_view, visible = seq.extras["joint_in_view"], seq.extras["joint_visible"]
@@ -257,6 +258,8 @@ def _make_close(item: CloseItem, out_dir: str) -> dict:
     for key in ("side", "near_clutter"):  # (the close split's manifest stays as it was without them)
         if not entry[key]:
             del entry[key]
+    if item.body == "primitives":
+        del entry["body"]
     entry.update(name=item.name, file=rel, frames=len(seq), resolution=[seq.width, seq.height],
                  subject_height=round(float(seq.extras["subject_height"]), 4),
                  camera_distance=round(float(seq.extras["camera_distance"]), 3),

@@ -43,7 +43,7 @@ from ..errors import InputError
 from ..io import ArraySequence
 from ..joints import N_JOINTS
 from .body import BOX, N_PARAMS, PLANE, REFERENCE_HEIGHT, ROUND_CONE, Build, Subject, body_primitives
-from .generate import _turn, render_frame
+from .generate import BODIES, _turn, pose_subject_mesh, render_frame
 from .motions import Key, _sway
 from .render import CameraPose, Scene, look_at, scene_primitives
 from .sensors import KINECT_RANGE, make_sensor
@@ -479,6 +479,8 @@ def make_close_sequence(
     progress: bool = False,
     side: str | None = None,
     near_clutter: int = 0,
+    body: str = "primitives",
+    shape=None,
 ) -> ArraySequence:
     """Render a close-range sequence with per-joint visibility.
 
@@ -497,13 +499,21 @@ def make_close_sequence(
     side : None, "left" or "right": the image's side edge cuts the body there too
         (:func:`place_close_camera`)
     near_clutter : int, things standing beside the person at its depth (:func:`_near_clutter`)
+    body : "primitives" (default) or "mesh": the person's surface, the ellipsoids and cones of
+        :mod:`.body` or the MakeHuman mesh posed by skinning into the motion's points
+        (:func:`.generate.pose_subject_mesh`, its shape drawn from a stream of its own seeded by
+        ``[seed, 26]``). The scene (chair, desk, sofa, counter), the cut and the camera are laid
+        out around the posed rig's points, and the ground-truth joints are the rig's; the main
+        random stream draws the same numbers either way, so a primitive sequence is the same
+        with or without this argument
+    shape : rangetrack.synth.mesh.MeshShape, the mesh body's shape (default: drawn)
 
     Returns
     -------
     ArraySequence
         As :func:`.generate.make_sequence`'s, with ``extras`` also holding ``joint_in_view`` and
-        ``joint_visible`` (T, 15) bool (:func:`joint_visibility`) and ``camera_distance`` ()
-        float64 metres (horizontal, camera to chest, as placed).
+        ``joint_visible`` (T, 15) bool (:func:`joint_visibility`), ``camera_distance`` ()
+        float64 metres (horizontal, camera to chest, as placed) and ``body`` () str.
 
     Raises
     ------
@@ -520,10 +530,16 @@ def make_close_sequence(
         raise InputError("--frames", f"{frames}, expected a positive number of frames")
     if side not in (None, "left", "right"):
         raise InputError("--side", f"{side!r}, expected left or right (or none)")
+    if body not in BODIES:
+        raise InputError("--body", f"'{body}', expected one of {', '.join(BODIES)}")
     model = make_sensor(sensor, resolution)
     rng = np.random.default_rng([seed, 26])
     subject = replace(Subject.random(rng), build=Build.random(rng))
     points = close_points(motion, setting, int(frames), fps, rng, subject)
+    posed = None
+    if body == "mesh":
+        posed = pose_subject_mesh(points, subject, [seed, 26], shape)
+        points = posed.points
     b = _Builder()
     b.add(PLANE, _plane([0.0, 1.0, 0.0], 0.0))
     back = float(points[..., 2].min())
@@ -552,7 +568,10 @@ def make_close_sequence(
         _near_clutter(b, points, np.random.default_rng([seed, 26, 1]), int(near_clutter))
     b.add(PLANE, _plane([0.0, 0.0, 1.0], back - rng.uniform(0.5, 2.0)))
     scene = b.scene()
-    body_kinds, body_params = body_primitives(points, subject)
+    if posed is None:
+        body_kinds, body_params = body_primitives(points, subject)
+    else:
+        body_kinds, body_params = np.zeros(0, dtype=np.int64), np.zeros((points.shape[0], 0, N_PARAMS))
     kinds, params_cam = scene_primitives(body_kinds, body_params, scene, pose)
     feet_cam = pose.to_cam(points[:, [_P[n] for n in ("left_foot", "right_foot", "left_toe", "right_toe")]])
     joints = pose.to_cam(points[:, :N_JOINTS])
@@ -564,7 +583,8 @@ def make_close_sequence(
     visible = np.zeros((t_count, N_JOINTS), dtype=bool)
     name = f"close_{setting}_{motion}_{cut}{'' if side is None else '_' + side}_s{seed}_{model.name}"
     for t in tqdm(range(t_count), desc=f"render {name}", disable=not progress, leave=False):
-        shot = render_frame(kinds, params_cam[t], model, feet_cam[t], rng)
+        meshes = None if posed is None else [(pose.to_cam(posed.vertices[t].astype(np.float64)), posed.faces, posed.face_part)]
+        shot = render_frame(kinds, params_cam[t], model, feet_cam[t], rng, meshes=meshes)
         depth_mm[t], mask[t], mask_true[t] = shot.depth_mm, shot.mask, shot.mask_true
         in_view[t], visible[t] = joint_visibility(joints[t], shot.mask_true, shot.depth_z, shot.depth_mm,
                                                   model.intrinsics)  # fmt: skip
@@ -584,6 +604,7 @@ def make_close_sequence(
             "joint_in_view": in_view,
             "joint_visible": visible,
             "camera_distance": np.float64(pose.distance),
+            "body": np.array(body),
         },
     )
 
