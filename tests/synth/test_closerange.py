@@ -141,3 +141,23 @@ def test_a_side_cut_loses_one_arm_and_clutter_stands_beside_the_person():
     assert changed.sum() > 50 and not (changed & plain.extras["mask_true"][0].astype(bool)).any()
     with pytest.raises(InputError, match="expected left or right"):
         make_close_sequence("gesture", "standing", "waist", frames=2, side="top")
+
+
+def test_mesh_body_at_a_desk_is_cut_as_the_primitives_and_leaves_them_as_they_were(desk):
+    mesh = make_close_sequence("reach", "desk", "hips", frames=3, seed=3, resolution=(160, 120), body="mesh")
+    prim = make_close_sequence("reach", "desk", "hips", frames=3, seed=3, resolution=(160, 120), body="primitives")
+    assert str(mesh.extras["body"]) == "mesh" and str(prim.extras["body"]) == "primitives"
+    # the primitive body draws the same numbers with or without the argument
+    same = make_close_sequence("reach", "desk", "hips", frames=40, seed=3, resolution=(160, 120), body="primitives")
+    np.testing.assert_array_equal(same.depth_mm, desk.depth_mm)
+    np.testing.assert_array_equal(same.joints, desk.joints)
+    # the mesh: the same motion (the rig's joints near the skeleton's), the scene cut at the hips
+    assert np.abs(mesh.joints - prim.joints).max() < 0.25
+    in_view = mesh.extras["joint_in_view"]
+    assert in_view[:, [JOINT_INDEX[n] for n in ("head", "neck", "left_shoulder", "right_shoulder")]].all()
+    assert not in_view[:, [JOINT_INDEX[n] for n in ("left_knee", "right_knee", "left_foot", "right_foot")]].any()
+    assert mesh.extras["joint_visible"][:, JOINT_INDEX["head"]].all()
+    # a different surface: the mesh's silhouette is not the primitives'
+    assert (mesh.extras["mask_true"] != prim.extras["mask_true"]).sum() > 100
+    with pytest.raises(InputError, match="--body"):
+        make_close_sequence("reach", "desk", "hips", frames=2, body="robot")
