@@ -112,7 +112,12 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
             # a person cut off by the image's edge (several scales: the silhouette's height is a
             # lower bound) may be larger still, and one bending, sitting or lying is not as tall
             # in the image as upright
-            scales = sorted(set(scales) | {float(np.clip(h_det, c.scale.min, c.scale.max))})
+            lo, hi = c.scale.min, c.scale.max
+            if cut_off and a.truncated_scales is not None:
+                # an adult's size among the absolute candidates: the detections of a body cut at
+                # the chest or folded at a desk measure its few visible links short
+                lo, hi = min(scales0), max(scales0)
+            scales = sorted(set(scales) | {float(np.clip(h_det, lo, hi))})
         # a jump away from the reset pose: log P(m) = log(jump_probability * mean confidence)
         log_pm = math.log(c.objective.jump_probability * float(np.clip(det[:, 4].mean(), 1e-6, 1.0)))
         for h in scales:

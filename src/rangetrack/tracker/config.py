@@ -148,16 +148,20 @@ class AcquisitionConstants:
     (``tests/tracker/test_detector_acquisition.py``'s crop) were acquired at h = 0.68 with the
     legs folded up into the trunk (upper body 0.22-0.33 of joints within 10 cm after 20
     frames); with 1.6, 2.0 and 2.4 at h = 1.0-1.2, the legs below the image (0.67-1.0)."""
-    truncated_scales: tuple | None = None
-    """When set: a cut-off person's candidate scales h (absolute; each at least the silhouette's
-    height, a lower bound), instead of ``truncated_scale_factors`` times that height (None).  A
-    person seen from the waist or the chest up fits a small body with its legs folded away about
-    as well as the true one; among 0.9, 1.0, 1.1 the objective mostly picks the nearest to the
-    truth.  Close split ((0.9, 1.0, 1.1) against None; docs/tracker.md, issue 26): the track's
-    median relative error of h 0.114 -> 0.041 on tune, 0.111 -> 0.047 on test, but upper body
-    within 10 cm 0.832 -> 0.823 on tune (0.671 -> 0.675 test), and with ``blind_hidden_legs`` (a
-    hidden knee's leg blind) 0.821 -> 0.827, visible joints tracked 0.950 -> 0.905: the figures
-    do not follow the scale, so off."""
+    truncated_scales: tuple | None = (0.9, 1.0, 1.1)
+    """A cut-off person's candidate scales h (absolute: 1.52, 1.69 and 1.85 m for the prototype's
+    1.686 m; each raised to the silhouette's height, a lower bound), instead of
+    ``truncated_scale_factors`` times that height (None).  A person seen from the waist or the
+    chest up fits a small body with its legs folded away about as well as the true one, so the
+    silhouette's multiples (0.55-1.2 for a silhouette of h 0.5) left h to the objective's choice
+    between 0.8 and 1.0, a knife edge that single sequences swung on by 0.2-0.3; among three adult
+    sizes the objective mostly picks the nearest.  The detections' h (``detector_scale``) is kept
+    within these too for a cut-off person.  Close split's tune part (docs/tracker.md, issue 26),
+    None -> (0.9, 1.0, 1.1): the acquired h's median relative error 0.121 -> 0.039, upper body
+    within 10 cm 0.757 -> 0.787, reaching hands 0.559 -> 0.626, out of view marked inferred 0.898
+    -> 0.936, visible marked tracked 0.899 -> 0.921, knees out of view placed out 0.802 -> 0.780.
+    (An earlier session, with the XML's body, measured 0.832 -> 0.823 and kept it off.)  A child
+    cut off by the image's edge is acquired at 0.9 at least."""
     min_confidence: float = 0.0
     """At (re-)acquisition, the whole body is fitted (at each candidate scale) to the detections at
     least ``detector.min_confidence`` confident and, as another start, to those at least this
