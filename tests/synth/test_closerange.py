@@ -79,6 +79,18 @@ def test_close_split_written_apart_from_the_others(tmp_path, capsys):
     assert listed[1]["file"].startswith("close/test/") and len(seq) == 2
     assert seq.extras["joint_visible"].shape == (2, 15) and seq.extras["joint_visible"].dtype == bool
     assert 0.0 <= listed[0]["joints_visible"] <= listed[0]["joints_in_view"] <= 1.0
+    assert all("body" not in e for e in listed)  # the primitive split's manifest as it was
+
+
+def test_cli_renders_the_close_split_with_mesh_bodies(tmp_path, monkeypatch):
+    from rangetrack.synth import benchmark
+
+    small = (CloseItem("test", "face", "desk", "chest", 9, resolution=(80, 60), frames=2),)
+    monkeypatch.setattr(benchmark, "CLOSE_BENCHMARK", small)
+    assert main(["synth", "--benchmark", str(tmp_path), "--only", "close", "--body", "mesh", "--quiet"]) == 0
+    listed = json.loads((tmp_path / "close" / "manifest.json").read_text())["sequences"]
+    assert [e["body"] for e in listed] == ["mesh"]
+    assert str(load_sequence_npz(tmp_path / listed[0]["file"]).extras["body"]) == "mesh"
 
 
 def test_sequence_visibility_keys_validated(tmp_path):
