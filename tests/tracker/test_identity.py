@@ -45,6 +45,31 @@ class _Holder:
         self.signature = signature
 
 
+def test_a_silhouette_much_shorter_than_the_person_is_left_out_of_the_signature():
+    # enter_leave_n3_s3009 from the depth: a walker seen whole 25 frames (1.56 m), then only the
+    # segmentation's piece of its upper body as it walks out at the image's side (0.74 m down to
+    # 0.22 m, 26 frames): its median must stay the body's, or it comes back a stranger
+    whole = [1.54 + 0.005 * (k % 5) for k in range(25)]
+    pieces = list(np.linspace(0.74, 0.22, 26))
+    cut = IdentityConfig().cut_height_fraction
+    sig = BodySignature()
+    taken = [sig.add(h, cut_fraction=cut) for h in whole + pieces]
+    assert all(taken[:25]) and not any(taken[25:])
+    assert sig.vector()[0] == pytest.approx(np.median(whole))
+    back = BodySignature()
+    for _ in range(10):
+        back.add(1.63)
+    assert back.distance(sig) <= 1.0  # the same person coming back (4 % taller at the re-entry)
+    # without the rule the pieces make the median (what main did): a stranger
+    plain = BodySignature()
+    for h in whole + pieces:
+        plain.add(h)
+    assert plain.vector()[0] < 1.0 and back.distance(plain) > 1.0
+    # a silhouette can be cut shorter, not taller: a person walking in at the side grows into it
+    entering = BodySignature()
+    assert all(entering.add(h, cut_fraction=cut) for h in [0.9, 1.2, 1.5, 1.6, 1.6, 1.6])
+
+
 def test_chest_width_is_the_middle_run_at_the_chest():
     mask = np.zeros((120, 80), bool)
     mask[10:110, 30:50] = True  # a 20-pixel-wide body

@@ -62,6 +62,11 @@ class IdentityConfig:
     (walking in at the image's edge) is acquired afresh."""
     min_signature_frames: int = 5
     """Frames of a whole silhouette needed before a signature is compared."""
+    cut_height_fraction: float = 0.85
+    """A silhouette shorter than this fraction of the person's median height so far is taken
+    for part of the body (the segmentation's piece of a person it lost track of, a person half
+    out of the image's side, someone bending): its frame is left out of the signature.  Within
+    one appearance of a walker the height varies by up to 5 %."""
     velocity_frames: int = 10
     """The velocity is the hips' mean motion over this many of the last visible frames."""
     max_speed_m_s: float = 2.5
@@ -91,13 +96,19 @@ class BodySignature:
         self._heights: list[float] = []
         self._widths: list[float] = []
 
-    def add(self, height_m: float, width_m: float = float("nan")) -> None:
+    def add(self, height_m: float, width_m: float = float("nan"), cut_fraction: float = 0.0) -> bool:
         """One frame's silhouette height and chest half-width (metres; NaN: not measured) of a
-        silhouette within the image."""
-        if np.isfinite(height_m) and height_m > 0:
-            self._heights.append(float(height_m))
-            if np.isfinite(width_m) and width_m > 0:
-                self._widths.append(float(width_m))
+        silhouette within the image; left out when shorter than ``cut_fraction`` of the median
+        height so far (part of the body: ``IdentityConfig.cut_height_fraction``; a silhouette can
+        be cut shorter, not taller).  Returns whether the frame was taken."""
+        if not (np.isfinite(height_m) and height_m > 0):
+            return False
+        if cut_fraction > 0 and self._heights and height_m < cut_fraction * float(np.median(self._heights)):
+            return False
+        self._heights.append(float(height_m))
+        if np.isfinite(width_m) and width_m > 0:
+            self._widths.append(float(width_m))
+        return True
 
     def __len__(self) -> int:
         return len(self._heights)

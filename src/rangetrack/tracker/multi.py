@@ -372,7 +372,8 @@ class MultiTracker:
             cols = slice(max(x - m, 0), x + w + m)
             if occluder[max(y - m, 0):y + m + 1, cols].any() or occluder[max(y + h - 1 - m, 0):y + h + m, cols].any():
                 return
-        p.signature.add(height, silhouette_width_m(mask, depth_mm, self.intrinsics.fx))
+        p.signature.add(height, silhouette_width_m(mask, depth_mm, self.intrinsics.fx),
+                        self.identity.cut_height_fraction)
         if not (height < self.identity.reacquire_growth * p.acquired_height):
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
