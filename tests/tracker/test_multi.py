@@ -227,3 +227,52 @@ def test_a_person_cut_by_someone_nearer_is_told_from_one_at_the_edge():
     assert not MultiTracker._cut_by(mask, occluder, int(mask.sum()))
     occluder[40:100, 20:30] = True  # beside it, hiding the rest
     assert MultiTracker._cut_by(mask, occluder, int(mask.sum()))
+
+
+def _swollen_scene():
+    """``side_by_side`` (60 frames) whose second person is joined from frame 20 on by a patch of
+    'wall' beside it, 0.1 m behind at its edge, 0.5 m further on (far-range noise bridging a
+    person to the wall behind, as in ``crossing_n3_s3004_tof``): one foreground with both."""
+    seq = people_scene("side_by_side", 1, frames=60)
+    depth, fg = seq.depth_mm.copy(), seq.people_mask != 0
+    for t in range(20, len(seq)):
+        me = seq.people_mask[t] == 2
+        rows, cols = np.nonzero(me)
+        z = int(np.median(depth[t][me]))
+        c0 = cols.max() - 2
+        assert c0 + 25 < seq.width - 5  # (away from the image's side)
+        patch = np.zeros_like(me)
+        patch[rows.min() + 5:rows.max() - 10, c0:c0 + 25] = True
+        patch &= ~fg[t]
+        ramp = z + 100 + 100 * np.clip(np.arange(seq.width) - c0, 0, 4)
+        depth[t][patch] = np.broadcast_to(ramp, me.shape)[patch]
+        fg[t] |= patch
+    return seq, dataclasses.replace(seq, depth_mm=depth, mask=fg, people_mask=None)
+
+
+def test_a_person_joined_by_the_wall_behind_is_fitted_to_its_own_pixels():
+    seq, joined = _swollen_scene()
+    assert (joined.mask[30] & (seq.people_mask[30] == 0)).sum() > (seq.people_mask[30] == 2).sum()  # more than doubled
+    track = track_people(joined, CFG, 2)
+    # the worst frame's mean joint error of the track nearest the person, frames 20-45
+    err = min(np.linalg.norm(track.people_joints[20:46, c] - seq.people_joints[20:46, 1], axis=-1).mean(axis=-1).max()
+              for c in range(len(track.person_ids)))
+    # fitted to the patch it was 0.86-0.95 m off by frame 25; trimmed to its body it stays on the person
+    assert err < 0.1, err
+
+
+def test_a_swollen_silhouette_is_trimmed_to_the_predicted_body():
+    seq, joined = _swollen_scene()
+    mt = MultiTracker(CFG, seq.intrinsics, (seq.height, seq.width), seq.fps, max_people=2)
+    for t in range(21):
+        mt.step(joined.depth_mm[t], joined.mask[t])
+    assert mt._trims == 1
+    p = next(q for q in mt.people if np.linalg.norm(q.motion.last_joints - seq.people_joints[20, 1], axis=1).mean() < 0.1)
+    mask = joined.mask[21] & (seq.people_mask[21] != 1)
+    out, n = mt._trimmed(p, mask, np.ascontiguousarray(joined.depth_mm[21]))
+    own = seq.people_mask[21] == 2
+    assert n == out.sum() and (out & own).sum() > 0.9 * own.sum() and (out & ~own).sum() < 0.1 * (mask & ~own).sum()
+    # a person walking in at the image's side grows fast: not trimmed
+    side = np.zeros_like(mask)
+    side[20:80, 0:10] = True
+    assert mt._inside(mask) and not mt._inside(side)

@@ -13,7 +13,7 @@ from ..camera import Intrinsics, project
 from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
 from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
-from ..segmentation.people import PeopleSegmenter
+from ..segmentation.people import PeopleSegmenter, body_distance_m
 from .config import TrackerConfig
 from .identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
                        silhouette_width_m)
@@ -53,6 +53,15 @@ REACQUIRE_SHIFT_M = 0.5
 #: a person entering at the image's edge is not (its silhouette's growth is :meth:`MultiTracker._measure`'s).
 CUT_MARGIN_PX = 3
 CUT_FRACTION = 0.1
+#: A tracked person whose pixels swell to this many times the median of those fitted in its last
+#: ``SWELL_FRAMES`` frames, nobody nearer cutting it then and away from the image's sides, has
+#: been joined by something else (the
+#: uncertain wall behind a person who stood still, bridged by far-range noise): its pixels farther than
+#: ``SWELL_BODY_M`` from its predicted body (bones less their radii) are left out of its fit
+#: (:meth:`MultiTracker._trimmed`).
+SWELL_FACTOR = 1.6
+SWELL_FRAMES = 5
+SWELL_BODY_M = 0.15
 
 
 @dataclass(frozen=True)
@@ -105,6 +114,8 @@ class _Person:
         self.full_px = 0.0  # the most pixels in sight lately (FULL_PX_DECAY)
         self.prior: _Person | None = None  # found again by position: who it was taken for (MultiTracker._found_again)
         self.trial_px = 0.0  # pixels at the last (re-)acquisition or re-acquisition trial; 0: not partly hidden then
+        self.recent_px: list[int] = []  # pixels fitted in the last visible frames (after MultiTracker._trimmed)
+        self.was_cut = False  # someone nearer cut the last visible frame's silhouette (MultiTracker._cut_by)
 
 
 class MultiTracker:
@@ -146,6 +157,7 @@ class MultiTracker:
         self._single_last: np.ndarray | None = None
         self._judge: Optimiser | None = None  # scores re-acquisition trials (_reacquired)
         self._reacquisitions = 0  # re-acquisition trials kept
+        self._trims = 0  # frames of a person's swollen pixels trimmed to its body (_trimmed)
         # per frame: (person, joints, scale, proposal, objective, lost, model joints, joint state, confidence)
         self.records: list[list[tuple]] = []
 
@@ -278,6 +290,13 @@ class MultiTracker:
                     self._carry(p, records, refit=False)
                     continue
                 mask = labels == k + 1
+                n_px = int(counts[k + 1])
+                if (carry and not p.tracker._lost and len(p.recent_px) == SWELL_FRAMES and not p.was_cut
+                        and n_px > SWELL_FACTOR * float(np.median(p.recent_px)) and self._inside(mask)):
+                    mask, n_px = self._trimmed(p, mask, depth_mm)
+                    trimmed = True
+                else:
+                    trimmed = False
                 acquiring = p.tracker._lost
                 pose = p.tracker.step(depth_mm, mask, occluder=occluder)
                 if (not pose.lost and not acquiring and p.last_model is not None and p.motion.last_joints is not None
@@ -292,19 +311,22 @@ class MultiTracker:
                 p.inverted = 0
                 if not pose.lost and acquiring:
                     # acquired with someone nearer: maybe from the part in sight, tried again as it grows
-                    p.trial_px = float(counts[k + 1]) if self._cut_by(mask, occluder, counts[k + 1]) else 0.0
-                elif (not pose.lost and p.trial_px > 0 and counts[k + 1] >= REACQUIRE_GROWTH * p.trial_px):
+                    p.trial_px = float(n_px) if self._cut_by(mask, occluder, n_px) else 0.0
+                elif (not pose.lost and p.trial_px > 0 and n_px >= REACQUIRE_GROWTH * p.trial_px):
                     pose = self._reacquired(p, pose, depth_mm, mask, occluder)
-                    p.trial_px = float(counts[k + 1])
+                    p.trial_px = float(n_px)
                 if not pose.lost:
                     # the most pixels the person showed lately (a slowly fading maximum)
-                    p.full_px = max(p.full_px * FULL_PX_DECAY, float(counts[k + 1]))
+                    p.full_px = max(p.full_px * FULL_PX_DECAY, float(n_px))
+                    if not trimmed:  # (the reference stays the person's own while it is swollen)
+                        p.recent_px = (p.recent_px + [n_px])[-SWELL_FRAMES:]
+                    p.was_cut = self._cut_by(mask, occluder, n_px)
                     p.status, p.hidden, p.last_seen = "active", 0, self._frame
                     p.seen += 1
                     # (the velocity from the frames it is well in sight: a fit to part of the
                     # body lags as it goes behind someone)
                     p.motion.add(pose.joints, reliable=occluder is None
-                                 or not self._behind(p, counts[k + 1], occluder, RELIABLE_FRACTION))
+                                 or not self._behind(p, n_px, occluder, RELIABLE_FRACTION))
                     self._measure(p, mask, depth_mm, acquiring, occluder)
                     p.last_model = pose.model_joints
                     state, confidence = pose.joint_state, pose.joint_confidence
@@ -377,6 +399,32 @@ class MultiTracker:
         if not (height < self.identity.reacquire_growth * p.acquired_height):
             p.tracker = Tracker(self.config, self.intrinsics)
             p.acquired_height = height
+
+    def _inside(self, mask: np.ndarray) -> bool:
+        """Whether a silhouette is away from the image's left and right sides (a person walking in
+        there grows fast)."""
+        x, _, w, _ = cv2.boundingRect(mask.view(np.uint8))
+        return x > CUT_MARGIN_PX and x + w < self.shape[1] - CUT_MARGIN_PX
+
+    def _trimmed(self, p: _Person, mask: np.ndarray, depth_mm: np.ndarray) -> tuple[np.ndarray, int]:
+        """A person's pixels that swelled (``SWELL_FACTOR``) kept within ``SWELL_BODY_M`` of its
+        predicted body (the distance of each pixel's 3-D point to the nearest bone less its
+        radius, :func:`~rangetrack.segmentation.people.body_distance_m`); the mask as it is when
+        there is no prediction or nothing would be left.  Returns (mask, its pixel count)."""
+        joints = p.motion.predict(self._frame - p.last_seen, self._up())
+        rows, cols = np.nonzero(mask & (depth_mm > 0))
+        if joints is None or not np.isfinite(joints).all() or not len(rows):
+            return mask, int(np.count_nonzero(mask))
+        k = self.intrinsics
+        z = depth_mm[rows, cols].astype(np.float64) * 1e-3
+        pts = np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1)
+        near = body_distance_m(pts, joints) < SWELL_BODY_M
+        if not near.any():
+            return mask, int(np.count_nonzero(mask))
+        out = np.zeros_like(mask)
+        out[rows[near], cols[near]] = True
+        self._trims += 1
+        return out, int(near.sum())
 
     @staticmethod
     def _cut_by(mask: np.ndarray, occluder: np.ndarray | None, n_px: int) -> bool:
