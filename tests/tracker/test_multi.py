@@ -276,3 +276,19 @@ def test_a_swollen_silhouette_is_trimmed_to_the_predicted_body():
     side = np.zeros_like(mask)
     side[20:80, 0:10] = True
     assert mt._inside(mask) and not mt._inside(side)
+
+
+def test_a_person_who_left_at_the_image_side_has_no_pose_while_away():
+    seq = people_scene("enter_leave", 0)
+    visible = seq.extras["people_visible_px"][:, 1]
+    away = np.flatnonzero(visible == 0)
+    track, _ = _track(seq)
+    ids = ids_per_person(seq, track)
+    assert all(len(s) == 1 for s in ids) and ids[0] != ids[1], ids
+    c = list(track.person_ids).index(next(iter(ids[1])))
+    # out of the view, not a prediction inside it (each such frame a false person); the person
+    # who stayed is tracked throughout
+    assert not np.isfinite(track.people_joints[away, c]).any()
+    assert (track.people_joint_state[away, c] == 0).all()
+    stay = list(track.person_ids).index(next(iter(ids[0])))
+    assert np.isfinite(track.people_joints[away, stay]).all()

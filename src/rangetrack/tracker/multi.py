@@ -116,6 +116,7 @@ class _Person:
         self.trial_px = 0.0  # pixels at the last (re-)acquisition or re-acquisition trial; 0: not partly hidden then
         self.recent_px: list[int] = []  # pixels fitted in the last visible frames (after MultiTracker._trimmed)
         self.was_cut = False  # someone nearer cut the last visible frame's silhouette (MultiTracker._cut_by)
+        self.at_side = False  # the last visible frame's silhouette touched the image's left or right side
 
 
 class MultiTracker:
@@ -321,6 +322,7 @@ class MultiTracker:
                     if not trimmed:  # (the reference stays the person's own while it is swollen)
                         p.recent_px = (p.recent_px + [n_px])[-SWELL_FRAMES:]
                     p.was_cut = self._cut_by(mask, occluder, n_px)
+                    p.at_side = not self._inside(mask)
                     p.status, p.hidden, p.last_seen = "active", 0, self._frame
                     p.seen += 1
                     # (the velocity from the frames it is well in sight: a fit to part of the
@@ -559,8 +561,9 @@ class MultiTracker:
             return
         joints = p.motion.predict(self._frame - p.last_seen, self._up())
         model = p.last_model + (joints[0] - p.motion.last_joints[0])  # (the prediction is a shift)
-        if not self._in_view(joints):
-            joints, model = np.full_like(joints, np.nan), np.full_like(model, np.nan)  # out of the view: no pose
+        if p.at_side or not self._in_view(joints):
+            # out of the view (gone at the image's side, or predicted outside it): no pose
+            joints, model = np.full_like(joints, np.nan), np.full_like(model, np.nan)
         # the prediction is inferred throughout (not tracked where there is none), confidence 0
         known = np.isfinite(joints).all(axis=1)
         state = np.where(known, JOINT_INFERRED, JOINT_NOT_TRACKED).astype(np.uint8)
