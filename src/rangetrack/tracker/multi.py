@@ -293,7 +293,7 @@ class MultiTracker:
                 mask = labels == k + 1
                 n_px = int(counts[k + 1])
                 if (carry and not p.tracker._lost and len(p.recent_px) == SWELL_FRAMES and not p.was_cut
-                        and n_px > SWELL_FACTOR * float(np.median(p.recent_px)) and self._inside(mask)):
+                        and n_px > SWELL_FACTOR * sorted(p.recent_px)[SWELL_FRAMES // 2] and self._inside(mask)):
                     mask, n_px = self._trimmed(p, mask, depth_mm)
                     trimmed = True
                 else:
@@ -405,8 +405,8 @@ class MultiTracker:
     def _inside(self, mask: np.ndarray) -> bool:
         """Whether a silhouette is away from the image's left and right sides (a person walking in
         there grows fast)."""
-        x, _, w, _ = cv2.boundingRect(mask.view(np.uint8))
-        return x > CUT_MARGIN_PX and x + w < self.shape[1] - CUT_MARGIN_PX
+        m = CUT_MARGIN_PX + 1  # (two strips: a tenth of cv2.boundingRect's time on the image)
+        return not (mask[:, :m].any() or mask[:, -m:].any())
 
     def _trimmed(self, p: _Person, mask: np.ndarray, depth_mm: np.ndarray) -> tuple[np.ndarray, int]:
         """A person's pixels that swelled (``SWELL_FACTOR``) kept within ``SWELL_BODY_M`` of its
