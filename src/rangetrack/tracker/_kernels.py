@@ -338,9 +338,36 @@ def front_depth(inside, depth_mm, u, v, rad):
     return best
 
 
+#: The eight directions of :func:`_seen_beside`'s circle, (cos, sin) of k * 45 degrees.
+_RING = np.array([[1.0, 0.0], [0.7071067811865476, 0.7071067811865476], [0.0, 1.0],
+                  [-0.7071067811865476, 0.7071067811865476], [-1.0, 0.0], [-0.7071067811865476, -0.7071067811865476],
+                  [0.0, -1.0], [0.7071067811865476, -0.7071067811865476]])
+
+
+@numba.njit(cache=True)
+def _seen_beside(inside, depth_mm, u, v, rho, rad, surface_m):
+    """Whether any of eight points on the circle of ``rho`` pixels about pixel (u, v) observes a
+    foreground depth (the nearest within ``rad`` pixels, :func:`front_depth`) no farther than
+    ``surface_m`` metres; False when the circle is no wider than ``rad``."""
+    if rho <= rad:
+        return False
+    h = inside.shape[0]
+    w = inside.shape[1]
+    lim = surface_m * 1000.0
+    for k in range(8):
+        uu = int(np.floor(u + rho * _RING[k, 0] + 0.5))
+        vv = int(np.floor(v + rho * _RING[k, 1] + 0.5))
+        if uu < 0 or uu >= w or vv < 0 or vv >= h:
+            continue
+        d = front_depth(inside, depth_mm, uu, vv, rad)
+        if d > 0 and d <= lim:
+            return True
+    return False
+
+
 @numba.njit(cache=True)
 def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, rad, fx, fy, cx, cy,
-                     tol0, tol2, max_push, alpha, p):
+                     tol0, tol2, max_push, alpha, p, footprint=0.0):
     """Centre-line points inside the silhouette whose capsule surface lies in front of the
     observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are
     pushed back along their camera ray until the surface is at the observed depth (the axis one
@@ -351,7 +378,17 @@ def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, de
     pixel (:func:`front_depth`; ``inside`` (H, W) uint8 foreground with depth, ``depth_mm``
     (H, W) uint16), so that one noisy or mixed (flying) pixel never counts as free space.  A
     depth more than ``max_push`` metres behind the model's surface is not trusted to be the
-    person (a mask spilling onto the background) and is skipped.  Returns points moved.
+    person (a mask spilling onto the background) and is skipped.
+
+    With ``footprint`` > 0, a point that would be pushed is first looked at across its capsule's
+    disc in the image: the observed depths (each again the nearest within ``rad`` pixels) at
+    eight points on the circle of ``footprint`` times the capsule's radius projected about it
+    (when that is more than ``rad`` pixels); if any of them lies at or in front of the capsule's
+    surface (within the tolerance), something the capsule may be is seen beside its axis and the
+    point is not pushed.  A thin limb seen end-on (a forearm pointing at the camera covers a few
+    pixels) that is a centimetre or two off sideways is then left to the data term to slide onto
+    its pixels, instead of being pushed back along the ray onto whatever lies behind it.
+    Returns points moved.
     """
     h = inside.shape[0]
     w = inside.shape[1]
@@ -374,6 +411,8 @@ def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, de
         tol = tol0 + tol2 * dobs * dobs
         if z - r >= dobs - tol or dobs - (z - r) > max_push:
             continue
+        if footprint > 0.0 and _seen_beside(inside, depth_mm, ui, vi, footprint * r * fx / z, rad, z - r + tol):
+            continue
         f = (1.0 - alpha) * ((dobs + r - tol) / z - 1.0)
         distribute(x, f * p[0], f * p[1], f * p[2], samp_idx[s], samp_coef[s], n)
         moved += 1
@@ -395,7 +434,7 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
              fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
              do_links, do_collision, do_silhouette, do_zsurface, work, check_iter=-1, abort_energy=np.inf,
-             final_cycles=0):
+             final_cycles=0, z_footprint=0.0):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
     gradient step, cyclic projection; then the final correspondences.
 
@@ -426,7 +465,7 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
                                fx, fy, cx, cy, sil_tol, alpha, p0)
         if do_zsurface:
             project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, z_rad, fx, fy, cx, cy,
-                             z_tol, z_tol2, z_max, alpha, p0)
+                             z_tol, z_tol2, z_max, alpha, p0, z_footprint)
     if do_links:
         for _ in range(final_cycles):
             if project_links(x, links, link_target, link_eps, 0.0) == 0:

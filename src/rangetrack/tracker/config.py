@@ -121,6 +121,11 @@ class OptimiserConstants:
     """The observed depth of a model point is the nearest foreground depth within this many
     pixels of its pixel (a single noisy or mixed pixel is no evidence of free space).  Large
     tuning set (baseline 0.870): 2 pixels -> 0.864."""
+    zsurface_footprint: float = 0.0
+    """A model point the Z-surface would push back is left alone when the depth observed at any
+    of eight points on the circle of this many times its capsule's radius about it (in the
+    image) lies at or in front of the capsule's surface (:func:`._kernels.project_zsurface`):
+    the capsule's own pixels are beside it.  0: the axis's pixel alone decides."""
     zsurface_max_push: float = 0.15
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres).
@@ -585,6 +590,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "zsurface_tolerance": ("optimiser", "zsurface_tolerance"),
     "zsurface_tolerance_z2": ("optimiser", "zsurface_tolerance_z2"),
     "zsurface_window": ("optimiser", "zsurface_window"),
+    "zsurface_footprint": ("optimiser", "zsurface_footprint"),
     "zsurface_max_push": ("optimiser", "zsurface_max_push"),
     "silhouette_tolerance": ("optimiser", "silhouette_tolerance"),
     "init_iterations": ("acquisition", "init_iterations"),

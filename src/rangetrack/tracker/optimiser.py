@@ -116,6 +116,7 @@ class Optimiser:
                 o.relaxation, ob.outlier_distance, ob.outlier_distance_z2, self.w_data, self.w_prior, o.zsurface_tolerance,
                 o.zsurface_tolerance_z2, o.zsurface_max_push, o.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self.work, check_iter, abort_energy, o.final_link_cycles,
+                o.zsurface_footprint,
             )
             return x, float(e)
         return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, eps, n_iter, z_rad, timings, check_iter,
@@ -160,7 +161,8 @@ class Optimiser:
             if c.zsurface:
                 K.project_zsurface(x, self.sidx, self.scoef, self.sn, self.samp_cap, radii, fd.inside,
                                    fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, o.zsurface_tolerance,
-                                   o.zsurface_tolerance_z2, o.zsurface_max_push, o.relaxation, p0)
+                                   o.zsurface_tolerance_z2, o.zsurface_max_push, o.relaxation, p0,
+                                   o.zsurface_footprint)
                 t = tick("zsurface", t)
         for _ in range(o.final_link_cycles):
             if K.project_links(x, self.links, target, eps, 0.0) == 0:
