@@ -367,7 +367,7 @@ def _seen_beside(inside, depth_mm, u, v, rho, rad, surface_m):
 
 @numba.njit(cache=True)
 def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, depth_mm, rad, fx, fy, cx, cy,
-                     tol0, tol2, max_push, alpha, p, footprint=0.0):
+                     tol0, tol2, max_push, alpha, p, footprint=None):
     """Centre-line points inside the silhouette whose capsule surface lies in front of the
     observed depth d (by more than ``tol0 + tol2 d^2`` metres: depth noise grows as d^2) are
     pushed back along their camera ray until the surface is at the observed depth (the axis one
@@ -380,9 +380,10 @@ def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, de
     depth more than ``max_push`` metres behind the model's surface is not trusted to be the
     person (a mask spilling onto the background) and is skipped.
 
-    With ``footprint`` > 0, a point that would be pushed is first looked at across its capsule's
-    disc in the image: the observed depths (each again the nearest within ``rad`` pixels) at
-    eight points on the circle of ``footprint`` times the capsule's radius projected about it
+    With ``footprint`` (C,), each capsule's factor, a point of a capsule whose factor is above 0
+    that would be pushed is first looked at across its capsule's disc in the image: the observed
+    depths (each again the nearest within ``rad`` pixels) at eight points on the circle of that
+    factor times the capsule's radius projected about it
     (when that is more than ``rad`` pixels); if any of them lies at or in front of the capsule's
     surface (within the tolerance), something the capsule may be is seen beside its axis and the
     point is not pushed.  A thin limb seen end-on (a forearm pointing at the camera covers a few
@@ -411,7 +412,8 @@ def project_zsurface(x, samp_idx, samp_coef, samp_n, samp_cap, radii, inside, de
         tol = tol0 + tol2 * dobs * dobs
         if z - r >= dobs - tol or dobs - (z - r) > max_push:
             continue
-        if footprint > 0.0 and _seen_beside(inside, depth_mm, ui, vi, footprint * r * fx / z, rad, z - r + tol):
+        if footprint is not None and footprint[c] > 0.0 and _seen_beside(inside, depth_mm, ui, vi,
+                                                                          footprint[c] * r * fx / z, rad, z - r + tol):
             continue
         f = (1.0 - alpha) * ((dobs + r - tol) / z - 1.0)
         distribute(x, f * p[0], f * p[1], f * p[2], samp_idx[s], samp_coef[s], n)
@@ -434,7 +436,7 @@ def optimize(x, x_prior, pts, cap_idx, cap_w, radii, coll_radii, links, link_tar
              fx, fy, cx, cy,
              n_iter, lam, gamma, alpha, tau, tau2, w_data, w_prior, z_tol, z_tol2, z_max, sil_tol,
              do_links, do_collision, do_silhouette, do_zsurface, work, check_iter=-1, abort_energy=np.inf,
-             final_cycles=0, z_footprint=0.0):
+             final_cycles=0, z_footprint=None):
     """The fused per-frame loop of section 4.1: ``n_iter`` times correspondences, momentum
     gradient step, cyclic projection; then the final correspondences.
 

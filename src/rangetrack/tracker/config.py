@@ -126,6 +126,8 @@ class OptimiserConstants:
     of eight points on the circle of this many times its capsule's radius about it (in the
     image) lies at or in front of the capsule's surface (:func:`._kernels.project_zsurface`):
     the capsule's own pixels are beside it.  0: the axis's pixel alone decides."""
+    zsurface_footprint_arms: bool = False
+    """``zsurface_footprint`` for the arms' capsules only (upper arms, forearms, palms)."""
     zsurface_max_push: float = 0.15
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres).
@@ -322,6 +324,12 @@ class ProposalConstants:
     windows unchanged.  Of the three, the end and the straight knee only: walks 0.642, large set
     0.900; the straight knee only: 0.626, 0.904; for the arms as well: tune split 0.908 (tennis
     swings 0.924 / 0.878 -> 0.834 / 0.759).  Off: the end into the cluster only."""
+    arm_reacquire_ahead: float | None = None
+    """Arm re-acquisition (part of ``jumps``; None: off; :mod:`rangetrack.tracker.arm_reacquisition`):
+    the points within an arm's reach at least this much nearer the camera than its shoulder
+    (metres) that it does not explain are its blob; the arm is proposed again with its hand at
+    the blob's point nearest the camera and at the detector's hand vote, its elbow bent down and
+    out."""
     relabel_cue: float | None = -0.3
     """Relabelling proposal (part of ``jumps``; None: off).  Feet point forwards, and a front-back
     symmetric body fits the points as well with the legs' (or the arms') left and right
@@ -591,6 +599,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "zsurface_tolerance_z2": ("optimiser", "zsurface_tolerance_z2"),
     "zsurface_window": ("optimiser", "zsurface_window"),
     "zsurface_footprint": ("optimiser", "zsurface_footprint"),
+    "zsurface_footprint_arms": ("optimiser", "zsurface_footprint_arms"),
     "zsurface_max_push": ("optimiser", "zsurface_max_push"),
     "silhouette_tolerance": ("optimiser", "silhouette_tolerance"),
     "init_iterations": ("acquisition", "init_iterations"),
@@ -620,6 +629,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "unexplained_min_fraction": ("proposals", "unexplained_min_fraction"),
     "unexplained_min_points": ("proposals", "unexplained_min_points"),
     "limb_candidates": ("proposals", "limb_candidates"),
+    "arm_reacquire_ahead": ("proposals", "arm_reacquire_ahead"),
     "limb_placements": ("proposals", "limb_placements"),
     "relabel_cue": ("proposals", "relabel_cue"),
     "relabel_rate": ("proposals", "relabel_rate"),

@@ -32,6 +32,7 @@ from ..detector.facing import lateral_axis
 from ..errors import InputError
 from ..joints import JOINT_INDEX, N_JOINTS
 from .config import ProposalConstants, TrackerConfig
+from .arm_reacquisition import arm_capsules, arm_reacquisition_starts
 from .optimiser import FrameFit
 from .unexplained import LEG_CAPSULES, limb_to_cluster, limbs_by_distance, unexplained_cluster
 
@@ -61,6 +62,8 @@ REFIT_PROPOSAL = 14
 #: Proposal number of the pose turned round (:func:`rangetrack.body.model.turn_round`) where the
 #: facing estimate (:mod:`rangetrack.detector.facing`) confidently disagrees with the smooth update.
 MIRROR_PROPOSAL = 15
+#: Proposal number of an arm re-acquired (:mod:`rangetrack.tracker.arm_reacquisition`).
+ARM_REACQUIRE_PROPOSAL = 16
 
 #: The chains a detector proposal moves as one: a limb's joints, root first, or the head.
 DETECTOR_GROUPS: tuple[tuple[int, ...], ...] = tuple(
@@ -140,6 +143,7 @@ class Limbs:
 
     def __init__(self, body: BodyModel, radii: np.ndarray):
         self.leg_caps = {k: np.array([body.cap_names.index(n) for n in names]) for k, names in LEG_CAPSULES.items()}
+        self.arm_caps = arm_capsules(body.cap_names)
         self.radii = radii
 
 
@@ -486,6 +490,23 @@ def _mirror(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Candi
     return [Candidate(MIRROR_PROPOSAL, turn_round(x), turn_round(prev), ctx.log_p0 + cue)]
 
 
+def _arm_reacquire(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> list[Candidate]:
+    """Each arm with a blob in front of its shoulder that it does not explain:
+    :func:`.arm_reacquisition.arm_reacquisition_starts`; x_prior the previous pose with the moved
+    joints at the start's."""
+    p = ctx.config.proposals
+    corr_cap, _ = ctx.fit.correspondences()
+    min_pts = max(p.unexplained_min_points, round(p.unexplained_min_fraction * len(corr_cap)))
+    out = []
+    for start, moved in arm_reacquisition_starts(x, ctx.fit.fd.points, corr_cap, ctx.limbs.arm_caps,
+                                                 ctx.own_detections, p.arm_reacquire_ahead, p.unexplained_link,
+                                                 min_pts):
+        prior = prev.copy()
+        prior[list(moved)] = start[list(moved)]
+        out.append(Candidate(ARM_REACQUIRE_PROPOSAL, start, prior, ctx.log_pm))
+    return out
+
+
 def _proposal_budget(c: TrackerConfig, m: int) -> tuple[int, int]:
     return c.search.proposal_iterations, c.search.proposal_check_iteration
 
@@ -498,6 +519,8 @@ def _reset_budget(c: TrackerConfig, m: int) -> tuple[int, int]:
 #: of equal objectives wins).
 GENERATORS = (
     Generator("limb", (LIMB_PROPOSAL,), lambda c: c.jumps and c.limb_proposals, _limb, _proposal_budget),
+    Generator("arm re-acquisition", (ARM_REACQUIRE_PROPOSAL,),
+              lambda c: c.jumps and c.proposals.arm_reacquire_ahead is not None, _arm_reacquire, _proposal_budget),
     Generator("arm library", tuple(range(1, N_PROPOSALS)), lambda c: c.jumps, _arm, _proposal_budget),
     # it starts far from the data and closes in slowly
     Generator("reset", (RESET_PROPOSAL,), lambda c: c.jumps, _reset, _reset_budget),
