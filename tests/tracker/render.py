@@ -123,3 +123,28 @@ def side_walk_sequence(frames: int = 40, shape=(120, 160), step: float = 0.025):
     turned = (base - centre) @ rot.T + centre
     poses = [turned + [step * (t - frames / 2), 0.0, 0.0] for t in range(frames)]
     return _rendered(poses, shape, "side_walk")
+
+
+def reaching_sequence(frames: int = 20, shape=(240, 320), z: float = 2.0, side: str = "right"):
+    """The reset body ``z`` metres away reaching towards the camera with one arm: the upper arm
+    swings from hanging down to 60 degrees forwards while the forearm turns from down to
+    pointing at the camera, the hand ending some 0.5 m in front of the chest (seen end-on, a
+    small blob in front of the trunk).
+
+    Returns an ArraySequence with depth, mask and ground-truth joints.
+    """
+    from rangetrack.body import MODEL_JOINT_NAMES as MJ
+
+    base = reset_pose_at(default_body_model(), z)
+    sh, el, ha = (MJ.index(f"{side}_{j}") for j in ("shoulder", "elbow", "hand"))
+    upper = np.linalg.norm(base[el] - base[sh])
+    fore = np.linalg.norm(base[ha] - base[el])
+    poses = []
+    for t in range(frames):
+        s = min(1.0, t / max(frames * 0.6, 1.0))  # the reach, then held
+        x = base.copy()
+        a1, a2 = np.deg2rad(60 * s), np.deg2rad(90 * s)
+        x[el] = x[sh] + upper * np.array([0.0, np.cos(a1), -np.sin(a1)])
+        x[ha] = x[el] + fore * np.array([0.0, np.cos(a2), -np.sin(a2)])
+        poses.append(x)
+    return _rendered(poses, shape, "reach")

@@ -321,3 +321,52 @@ def test_silhouette_projection_leaves_points_beyond_the_image_alone():
     assert K.project_silhouette(y, *args, 0.0, 0.0, p) > 0
     for name in ("left_foot", "right_foot", "left_toe", "right_toe"):
         assert np.array_equal(y[JI[name]], before[JI[name]])
+
+
+def _end_on_forearm(offset_m: float):
+    """A forearm (capsule radius 3 cm, joints 0 -> 1) pointing at the camera 0.35 m in front of a
+    wall at 1.3 m, seen as a disc of its own depth (1.0 m) in the image: the capsule placed
+    ``offset_m`` to the side of it.  (depth, inside, x, samples (idx, coef, n, cap), radii)."""
+    k = Intrinsics(300.0, 300.0, 80.0, 60.0)
+    depth = np.full(SHAPE, 1300, np.uint16)
+    vv, uu = np.mgrid[: SHAPE[0], : SHAPE[1]]
+    disc = (uu - k.cx) ** 2 + (vv - k.cy) ** 2 <= (0.03 * k.fx / 1.0) ** 2
+    depth[disc] = 1000
+    inside = np.ones(SHAPE, np.uint8)
+    # tipped a little off the ray so that its samples fall on different pixels
+    x = np.array([[offset_m + 0.04, 0.0, 1.33], [offset_m, 0.0, 1.03]])
+    ts = np.linspace(0.0, 1.0, 5)
+    idx = np.tile(np.array([0, 1, 0, 0, 0, 0], np.int64), (5, 1))
+    coef = np.zeros((5, 6))
+    coef[:, 0], coef[:, 1] = 1.0 - ts, ts
+    return depth, inside, x, (idx, coef, np.full(5, 2, np.int64), np.zeros(5, np.int64)), np.array([0.03]), k
+
+
+@pytest.mark.parametrize("offset_m", [0.04, 0.05])
+def test_zsurface_footprint_keeps_an_end_on_forearm_that_is_a_little_off_sideways(offset_m):
+    """Off sideways by more than its radius, the axis's pixels see the wall behind: without the
+    footprint the forearm is pushed back towards the wall (main's behaviour), with it the disc
+    beside the axis holds it in front."""
+    depth, inside, x, (idx, coef, n, cap), radii, k = _end_on_forearm(offset_m)
+    p = np.zeros(3)
+    args = (idx, coef, n, cap, radii, inside, depth, 1, k.fx, k.fy, k.cx, k.cy, 0.02, 0.0, 0.4, 0.0, p)
+    pushed = x.copy()
+    for _ in range(5):
+        K.project_zsurface(pushed, *args)
+    assert pushed[1, 2] > x[1, 2] + 0.1  # the hand pushed back towards the wall
+    kept = x.copy()
+    for _ in range(5):
+        K.project_zsurface(kept, *args, np.array([2.0]))
+    assert np.array_equal(kept, x)
+
+
+def test_zsurface_footprint_still_pushes_a_capsule_with_nothing_beside_it():
+    """Moved 0.15 m to the side, the forearm's whole disc sees the wall: pushed as before."""
+    depth, inside, x, (idx, coef, n, cap), radii, k = _end_on_forearm(0.15)
+    p = np.zeros(3)
+    args = (idx, coef, n, cap, radii, inside, depth, 1, k.fx, k.fy, k.cx, k.cy, 0.02, 0.0, 0.4, 0.0, p)
+    a, b = x.copy(), x.copy()
+    for _ in range(5):
+        K.project_zsurface(a, *args)
+        K.project_zsurface(b, *args, np.array([2.0]))
+    assert np.array_equal(a, b) and a[1, 2] > x[1, 2] + 0.1

@@ -121,13 +121,23 @@ class OptimiserConstants:
     """The observed depth of a model point is the nearest foreground depth within this many
     pixels of its pixel (a single noisy or mixed pixel is no evidence of free space).  Large
     tuning set (baseline 0.870): 2 pixels -> 0.864."""
-    zsurface_footprint: float = 0.0
+    zsurface_footprint: float = 2.0
     """A model point the Z-surface would push back is left alone when the depth observed at any
     of eight points on the circle of this many times its capsule's radius about it (in the
     image) lies at or in front of the capsule's surface (:func:`._kernels.project_zsurface`):
-    the capsule's own pixels are beside it.  0: the axis's pixel alone decides."""
-    zsurface_footprint_arms: bool = False
-    """``zsurface_footprint`` for the arms' capsules only (upper arms, forearms, palms)."""
+    the capsule's own pixels are beside it.  0: the axis's pixel alone decides (as before).  A
+    forearm pointing at the camera is a blob of a few pixels; a centimetre or two sideways, its
+    axis's pixels see the trunk behind it, and each iteration pushed it back along the ray until
+    it lay on the trunk (with the true arm as the start, five iterations ended it 0.24 m off on
+    the close split's ``desk_desk_work_hips``; without the Z-surface, or with this, 0.04 m).
+    Close split, tune part (``benchmarks/bench_closerange.py``), arms only: 0 -> upper body
+    0.757, reaching hands 0.559; 2 -> 0.867, 0.787; every capsule: 1 -> 0.829, 0.666, 2 ->
+    0.850, 0.697 (the thighs then fold into the visible body: knees out of view placed out
+    0.802 -> 0.748 / 0.760, arms only 0.821).  Whole-body tune split 0.921 / 0.924 (mean /
+    pooled) -> 0.920 / 0.924 (arms only), 0.918 / 0.924 (every capsule)."""
+    zsurface_footprint_arms: bool = True
+    """``zsurface_footprint`` for the arms' capsules only (upper arms, forearms, palms); False:
+    every capsule's."""
     zsurface_max_push: float = 0.15
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres).
