@@ -7,11 +7,11 @@ pull nothing; the data-driven limb proposal (:mod:`.unexplained`) bends only the
 to the frame's largest unexplained cluster, in its current bending plane, towards the
 cluster's point farthest from its root.  This proposal looks at each arm on its own:
 
-- the points within the arm's reach of its shoulder, nearer the camera than the shoulder by
-  ``proposals.arm_reacquire_ahead``, that no arm's capsules explain (the torso's or a
+- the points within the arm's reach of its shoulder, nearer the camera than the shoulder in
+  depth by ``proposals.arm_reacquire_ahead``, that no arm's capsules explain (the torso's or a
   thigh's may: a blob in front of the trunk is within their outlier distance; the other arm
   keeps what it holds), their largest connected cluster (:func:`.unexplained.unexplained_cluster`);
-- the hand put at that blob's point nearest the camera (a reaching hand is the arm's nearest
+- the hand put at that blob's point nearest the camera in depth (a reaching hand is the arm's nearest
   part), and at the body-part detector's most confident hand vote within reach on the frames
   it ran (either label: the nearer shoulder takes a vote, so a detector that exchanges left
   and right still helps), unless the hand is there already;
@@ -78,7 +78,7 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
     arm_caps : the capsule indices of each arm of :data:`ARMS` (:func:`arm_capsules`)
     detections : ndarray (n, 5) or None, the body-part detector's (joint, x, y, z, confidence)
     ahead_m : float, an arm's blob is made of the points within its reach at least this much
-        nearer the camera than its shoulder (metres) that no arm's capsules explain
+        nearer the camera than its shoulder in depth (z, metres) that no arm's capsules explain
     link_m, min_points : points closer than ``link_m`` are one blob; a blob of fewer than
         ``min_points`` proposes nothing (:func:`.unexplained.unexplained_cluster`)
     reach_margin : float, the arm reaches this many times its two bones' length
@@ -96,30 +96,29 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
     if detections is not None and len(detections):
         hands = detections[np.isin(detections[:, 0].astype(int), _HANDS)]
     shoulders = [x[s] for _, (s, _, _), _ in ARMS]
-    depth = np.sqrt(np.sum(points ** 2, axis=1))  # (along its ray: the camera's distance)
     on_arms = np.isin(corr_cap, np.concatenate(arm_caps))  # (the other arm keeps the blob it holds)
     for k, (side, (s, e, h), _) in enumerate(ARMS):
         reach = reach_margin * (np.linalg.norm(x[e] - x[s]) + np.linalg.norm(x[h] - x[e]))
         blob = ((np.sum((points - x[s]) ** 2, axis=1) <= reach * reach)
-                & (depth <= np.linalg.norm(x[s]) - ahead_m) & ~on_arms)  # fmt: skip
-        targets = []
+                & (points[:, 2] <= x[s, 2] - ahead_m) & ~on_arms)  # fmt: skip
+        targets = []  # (hand target, elbow bends)
+        outward = axes[0] if side == "left" else -axes[0]
         if np.count_nonzero(blob) >= min_points:
             own = np.full(np.count_nonzero(blob), -1, np.int64)  # (every point of the blob counts)
             cluster = unexplained_cluster(np.ascontiguousarray(points[blob]), own, np.zeros(len(own)), 0.0, link_m,
                                           min_points)
             if cluster is not None:
-                p = cluster[int(np.argmin(np.sum(cluster ** 2, axis=1)))]
-                targets.append(p + _INSIDE_M * p / max(float(np.linalg.norm(p)), 1e-9))
+                p = cluster[int(np.argmin(cluster[:, 2]))]
+                targets.append((p + _INSIDE_M * p / max(float(np.linalg.norm(p)), 1e-9), (-axes[1], outward)))
         if hands is not None and len(hands):
             other = shoulders[1 - k]
             for row in hands[np.argsort(-hands[:, 4])]:
                 p = row[1:4]
                 d = np.sum((p - x[s]) ** 2)
                 if d <= reach * reach and d <= np.sum((p - other) ** 2) and np.sum((p - x[h]) ** 2) > 0.01:
-                    targets.append(p)
+                    targets.append((p, (-axes[1],)))
                     break
-        outward = axes[0] if side == "left" else -axes[0]
-        for i, t in enumerate(targets):
-            for bend in ((-axes[1], outward) if i == 0 else (-axes[1],)):
+        for t, bends in targets:
+            for bend in bends:
                 out.append((_bent(x, s, e, h, t, bend), (e, h)))
     return out
