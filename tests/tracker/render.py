@@ -125,11 +125,12 @@ def side_walk_sequence(frames: int = 40, shape=(120, 160), step: float = 0.025):
     return _rendered(poses, shape, "side_walk")
 
 
-def reaching_sequence(frames: int = 20, shape=(240, 320), z: float = 2.0, side: str = "right"):
-    """The reset body ``z`` metres away reaching towards the camera with one arm: the upper arm
-    swings from hanging down to 60 degrees forwards while the forearm turns from down to
-    pointing at the camera, the hand ending some 0.5 m in front of the chest (seen end-on, a
-    small blob in front of the trunk).
+def reaching_sequence(frames: int = 10, shape=(240, 320), z: float = 1.8, side: str = "right",
+                      reach_frames: int = 0):
+    """The reset body about ``z`` metres away reaching towards the camera with one arm: the upper
+    arm 30 degrees forwards of hanging, the forearm pointing at the camera, the hand some 0.4 m
+    in front of the chest (seen end-on: a small blob in front of the trunk).  Over the first
+    ``reach_frames`` frames the arm comes up from hanging (0: reaching from the first frame).
 
     Returns an ArraySequence with depth, mask and ground-truth joints.
     """
@@ -141,9 +142,9 @@ def reaching_sequence(frames: int = 20, shape=(240, 320), z: float = 2.0, side: 
     fore = np.linalg.norm(base[ha] - base[el])
     poses = []
     for t in range(frames):
-        s = min(1.0, t / max(frames * 0.6, 1.0))  # the reach, then held
+        s = min(1.0, t / reach_frames) if reach_frames > 0 else 1.0
         x = base.copy()
-        a1, a2 = np.deg2rad(60 * s), np.deg2rad(90 * s)
+        a1, a2 = np.deg2rad(30 * s), np.deg2rad(90 * s)
         x[el] = x[sh] + upper * np.array([0.0, np.cos(a1), -np.sin(a1)])
         x[ha] = x[el] + fore * np.array([0.0, np.cos(a2), -np.sin(a2)])
         poses.append(x)

@@ -9,7 +9,7 @@ from rangetrack.joints import JOINT_INDEX
 from rangetrack.tracker import Tracker, TrackerConfig, track_sequence
 from rangetrack.tracker.optimiser import FrameFit
 
-from .render import arm_motion_sequence, side_walk_sequence
+from .render import arm_motion_sequence, reaching_sequence, side_walk_sequence
 
 
 def test_tracks_a_moving_arm():
@@ -283,3 +283,16 @@ def test_a_walker_tracked_turned_round_is_turned_to_face_where_it_walks():
     assert facing_off < -0.5 and 12 not in props_off  # stays turned round
     assert facing_on > 0.5
     assert 12 in props_on[19:] and 12 not in props_on[:19]  # only once it has walked 20 frames
+
+
+def test_a_forearm_pointing_at_the_camera_stays_in_front_of_the_trunk():
+    """Acquired while reaching towards the camera: with the Z-surface's footprint
+    (``zsurface_footprint``, the default) the hand is held on its blob in front of the chest.
+    Without it (``zsurface_footprint=0``, main before it) this fails: the Z-surface pushes the
+    end-on forearm back along the rays onto the trunk behind it, the hand 6-8 cm off."""
+    seq = reaching_sequence(frames=10, z=1.8)
+    track = track_sequence(seq, TrackerConfig.preset("full"))
+    hand, torso = JOINT_INDEX["right_hand"], JOINT_INDEX["torso"]
+    err = np.linalg.norm(track.joints[4:, hand] - seq.joints[4:, hand], axis=1)
+    ahead = track.joints[4:, torso, 2] - track.joints[4:, hand, 2]
+    assert err.max() < 0.03 and ahead.min() > 0.3
