@@ -65,7 +65,8 @@ def test_a_hand_vote_goes_to_the_nearer_shoulder_whatever_its_label():
     assert moved == (JI["left_elbow"], JI["left_hand"]) and np.linalg.norm(start[JI["left_hand"]] - vote) < 0.03
 
 
-def test_the_generator_runs_only_when_switched_on():
+def test_the_generator_runs_unless_switched_off():
     names = lambda c: [g.name for g in Searcher(c).generators]  # noqa: E731
-    assert "arm re-acquisition" not in names(TrackerConfig.preset("full"))
-    assert "arm re-acquisition" in names(TrackerConfig.preset("full").with_(arm_reacquire_ahead=0.15))
+    assert "arm re-acquisition" in names(TrackerConfig.preset("full"))
+    assert "arm re-acquisition" not in names(TrackerConfig.preset("full").with_(arm_reacquire_ahead=None))
+    assert "arm re-acquisition" not in names(TrackerConfig.preset("aicp"))

@@ -334,12 +334,17 @@ class ProposalConstants:
     windows unchanged.  Of the three, the end and the straight knee only: walks 0.642, large set
     0.900; the straight knee only: 0.626, 0.904; for the arms as well: tune split 0.908 (tennis
     swings 0.924 / 0.878 -> 0.834 / 0.759).  Off: the end into the cluster only."""
-    arm_reacquire_ahead: float | None = None
+    arm_reacquire_ahead: float | None = 0.15
     """Arm re-acquisition (part of ``jumps``; None: off; :mod:`rangetrack.tracker.arm_reacquisition`):
     the points within an arm's reach at least this much nearer the camera than its shoulder
-    (metres) that it does not explain are its blob; the arm is proposed again with its hand at
+    (z, metres) that no arm explains are its blob; the arm is proposed again with its hand at
     the blob's point nearest the camera and at the detector's hand vote, its elbow bent down and
-    out."""
+    out.  Tune parts, off -> 0.15 (with ``optimiser.zsurface_footprint``): close split upper body
+    0.867 -> 0.882, reaching hands 0.787 -> 0.790 (``desk_cross_arms_chest`` 0.510 -> 0.708,
+    ``sofa_cross_arms_hips`` 0.738 -> 0.708: an arm takes the other's crossed hand);
+    whole-body tune split 0.920 / 0.924 -> 0.927 / 0.931 (mean / pooled; the tennis swings
+    0.814 / 0.762 -> 0.876 / 0.813).  0.25, measured on the camera's distance rather than the
+    depth: close tune 0.860."""
     relabel_cue: float | None = -0.3
     """Relabelling proposal (part of ``jumps``; None: off).  Feet point forwards, and a front-back
     symmetric body fits the points as well with the legs' (or the arms') left and right

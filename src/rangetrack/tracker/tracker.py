@@ -65,7 +65,7 @@ class Pose:
         9 the data-driven limb proposal, 10 the legs' or the arms' sides exchanged, 11 the rigid
         reference trunk, 12 the body turned round to face where it walks, 13 a limb moved onto the
         body-part detector's joints, 14 the whole body fitted to them, 15 the body turned round to
-        agree with the facing estimate)
+        agree with the facing estimate, 16 an arm re-acquired onto a blob in front of it)
     objective : float, G of the winning proposal (log-likelihood, higher is better); NaN if lost
     lost : bool, no foreground: the pose was held from the previous frame
     timings : dict stage -> seconds spent on this frame (all stages when ``config.timing``,
