@@ -29,7 +29,7 @@ def _scene(arm_explains: bool = False):
 
 
 def _starts(x, points, corr, detections=None):
-    return arm_reacquisition_starts(x, points, corr, CAPS, detections, 0.15, 0.06, 5)
+    return arm_reacquisition_starts(x, points, corr, np.zeros(len(corr)), CAPS, detections, 0.15, 0.04, 0.06, 5)
 
 
 def test_an_arm_that_lost_its_blob_is_proposed_onto_it_with_its_bones_kept():

@@ -10,7 +10,8 @@ cluster's point farthest from its root.  This proposal looks at each arm on its 
 - the points within the arm's reach of its shoulder, nearer the camera than the shoulder in
   depth by ``proposals.arm_reacquire_ahead``, that no arm's capsules explain (the torso's or a
   thigh's may: a blob in front of the trunk is within their outlier distance; the other arm
-  keeps what it holds), their largest connected cluster (:func:`.unexplained.unexplained_cluster`);
+  keeps what it holds) and that lie more than two ``objective.sigma_data`` outside their
+  capsule's surface (the trunk's own front is fitted by it), their largest connected cluster (:func:`.unexplained.unexplained_cluster`);
 - the hand put at that blob's point nearest the camera in depth (a reaching hand is the arm's nearest
   part), and at the body-part detector's most confident hand vote within reach on the frames
   it ran (either label: the nearer shoulder takes a vote, so a detector that exchanges left
@@ -64,9 +65,9 @@ def _bent(x: np.ndarray, s: int, e: int, h: int, target: np.ndarray, bend: np.nd
     return out
 
 
-def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.ndarray,
+def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.ndarray, corr_sdf: np.ndarray,
                              arm_caps: tuple[np.ndarray, np.ndarray], detections: np.ndarray | None,
-                             ahead_m: float, link_m: float, min_points: int,
+                             ahead_m: float, fitted_m: float, link_m: float, min_points: int,
                              reach_margin: float = 1.1) -> list[tuple[np.ndarray, tuple[int, int]]]:
     """The arm re-acquisition starts for pose ``x`` (J, 3) given its correspondences.
 
@@ -74,11 +75,14 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
     ----------
     x : ndarray (J, 3), model joints, camera frame, metres (the smooth update)
     points : ndarray (N, 3), the frame's points
-    corr_cap : ndarray (N,), each point's capsule for ``x`` (-1: outlier)
+    corr_cap, corr_sdf : ndarray (N,), each point's capsule for ``x`` (-1: outlier) and signed
+        distance to its surface (metres)
     arm_caps : the capsule indices of each arm of :data:`ARMS` (:func:`arm_capsules`)
     detections : ndarray (n, 5) or None, the body-part detector's (joint, x, y, z, confidence)
     ahead_m : float, an arm's blob is made of the points within its reach at least this much
         nearer the camera than its shoulder in depth (z, metres) that no arm's capsules explain
+        and that lie farther than ``fitted_m`` outside their capsule's surface (a point on the
+        trunk's own front is fitted by it)
     link_m, min_points : points closer than ``link_m`` are one blob; a blob of fewer than
         ``min_points`` proposes nothing (:func:`.unexplained.unexplained_cluster`)
     reach_margin : float, the arm reaches this many times its two bones' length
@@ -96,11 +100,12 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
     if detections is not None and len(detections):
         hands = detections[np.isin(detections[:, 0].astype(int), _HANDS)]
     shoulders = [x[s] for _, (s, _, _), _ in ARMS]
-    on_arms = np.isin(corr_cap, np.concatenate(arm_caps))  # (the other arm keeps the blob it holds)
+    # (the other arm keeps the blob it holds; the trunk's own front is no blob)
+    free = ~np.isin(corr_cap, np.concatenate(arm_caps)) & ((corr_cap < 0) | (corr_sdf > fitted_m))
     for k, (side, (s, e, h), _) in enumerate(ARMS):
         reach = reach_margin * (np.linalg.norm(x[e] - x[s]) + np.linalg.norm(x[h] - x[e]))
         blob = ((np.sum((points - x[s]) ** 2, axis=1) <= reach * reach)
-                & (points[:, 2] <= x[s, 2] - ahead_m) & ~on_arms)  # fmt: skip
+                & (points[:, 2] <= x[s, 2] - ahead_m) & free)  # fmt: skip
         targets = []  # (hand target, elbow bends)
         outward = axes[0] if side == "left" else -axes[0]
         if np.count_nonzero(blob) >= min_points:

@@ -495,12 +495,12 @@ def _arm_reacquire(ctx: ProposalContext, x: np.ndarray, prev: np.ndarray) -> lis
     :func:`.arm_reacquisition.arm_reacquisition_starts`; x_prior the previous pose with the moved
     joints at the start's."""
     p = ctx.config.proposals
-    corr_cap, _ = ctx.fit.correspondences()
+    corr_cap, corr_sdf = ctx.fit.correspondences()
     min_pts = max(p.unexplained_min_points, round(p.unexplained_min_fraction * len(corr_cap)))
     out = []
-    for start, moved in arm_reacquisition_starts(x, ctx.fit.fd.points, corr_cap, ctx.limbs.arm_caps,
-                                                 ctx.own_detections, p.arm_reacquire_ahead, p.unexplained_link,
-                                                 min_pts):
+    for start, moved in arm_reacquisition_starts(x, ctx.fit.fd.points, corr_cap, corr_sdf, ctx.limbs.arm_caps,
+                                                 ctx.own_detections, p.arm_reacquire_ahead,
+                                                 2.0 * ctx.config.objective.sigma_data, p.unexplained_link, min_pts):
         prior = prev.copy()
         prior[list(moved)] = start[list(moved)]
         out.append(Candidate(ARM_REACQUIRE_PROPOSAL, start, prior, ctx.log_pm))
