@@ -337,14 +337,16 @@ class ProposalConstants:
     arm_reacquire_ahead: float | None = 0.15
     """Arm re-acquisition (part of ``jumps``; None: off; :mod:`rangetrack.tracker.arm_reacquisition`):
     the points within an arm's reach at least this much nearer the camera than its shoulder
-    (z, metres) that no arm explains are its blob; the arm is proposed again with its hand at
-    the blob's point nearest the camera and at the detector's hand vote, its elbow bent down and
-    out.  Tune parts, off -> 0.15 (with ``optimiser.zsurface_footprint``): close split upper body
-    0.867 -> 0.882, reaching hands 0.787 -> 0.790 (``desk_cross_arms_chest`` 0.510 -> 0.708,
-    ``sofa_cross_arms_hips`` 0.738 -> 0.708: an arm takes the other's crossed hand);
-    whole-body tune split 0.920 / 0.924 -> 0.927 / 0.931 (mean / pooled; the tennis swings
-    0.814 / 0.762 -> 0.876 / 0.813).  0.25, measured on the camera's distance rather than the
-    depth: close tune 0.860."""
+    (z, metres) that no arm explains and that lie more than two ``objective.sigma_data`` outside
+    their capsule are its blob; the arm is proposed again with its hand at the blob's point
+    nearest the camera and at the detector's hand vote, its elbow bent down and out.  Tune
+    parts, off -> 0.15 (with ``optimiser.zsurface_footprint``): close split upper body 0.867 ->
+    0.881, reaching hands 0.787 -> 0.803 (``desk_cross_arms_chest`` 0.510 -> 0.652, the others
+    within 0.02 or better); whole-body tune split 0.920 / 0.924 -> 0.926 / 0.931 (mean /
+    pooled).  Without the two-sigma bound the trunk's own front was a blob on most frames (close
+    tune 0.882 / 0.790, but 320x240 ``full`` at 0.79 of the speed, and crossed arms took each
+    other's hands: ``sofa_cross_arms_hips`` 0.708); 0.25 on the camera's distance rather than
+    the depth: close tune 0.860."""
     relabel_cue: float | None = -0.3
     """Relabelling proposal (part of ``jumps``; None: off).  Feet point forwards, and a front-back
     symmetric body fits the points as well with the legs' (or the arms') left and right
