@@ -91,10 +91,47 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
     -------
     list of (start (J, 3), moved joints (elbow, hand))
     """
-    n = len(points)
     out = []
-    if n == 0:
+    if len(points) == 0:
         return out
+    hands = None
+    if detections is not None and len(detections):
+        hands = detections[np.isin(detections[:, 0].astype(int), _HANDS)]
+    # the points nearer than either shoulder by ahead_m, first (on most frames there are few)
+    ahead = np.flatnonzero(points[:, 2] <= max(x[s, 2] for _, (s, _, _), _ in ARMS) - ahead_m)
+    cap = corr_cap[ahead]
+    # (the other arm keeps the blob it holds; the trunk's own front is no blob)
+    on_arm = (cap[:, None] == np.concatenate(arm_caps)[None, :]).any(axis=1)  # (np.isin: 10 times slower here)
+    free = (cap < 0) | ((corr_sdf[ahead] > fitted_m) & ~on_arm)
+    pts = points[ahead[free]]
+    if len(pts) < min_points and hands is None:
+        return out
+    axes = body_frame(x)  # rows: left, up, forward
+    shoulders = [x[s] for _, (s, _, _), _ in ARMS]
+    for k, (side, (s, e, h), _) in enumerate(ARMS):
+        reach = reach_margin * (np.linalg.norm(x[e] - x[s]) + np.linalg.norm(x[h] - x[e]))
+        targets = []  # (hand target, elbow bends)
+        outward = axes[0] if side == "left" else -axes[0]
+        blob = (pts[:, 2] <= x[s, 2] - ahead_m) & (np.sum((pts - x[s]) ** 2, axis=1) <= reach * reach)
+        if np.count_nonzero(blob) >= min_points:
+            own = np.full(np.count_nonzero(blob), -1, np.int64)  # (every point of the blob counts)
+            cluster = unexplained_cluster(np.ascontiguousarray(pts[blob]), own, np.zeros(len(own)), 0.0, link_m,
+                                          min_points)
+            if cluster is not None:
+                p = cluster[int(np.argmin(cluster[:, 2]))]
+                targets.append((p + _INSIDE_M * p / max(float(np.linalg.norm(p)), 1e-9), (-axes[1], outward)))
+        if hands is not None and len(hands):
+            other = shoulders[1 - k]
+            for row in hands[np.argsort(-hands[:, 4])]:
+                p = row[1:4]
+                d = np.sum((p - x[s]) ** 2)
+                if d <= reach * reach and d <= np.sum((p - other) ** 2) and np.sum((p - x[h]) ** 2) > 0.01:
+                    targets.append((p, (-axes[1],)))
+                    break
+        for t, bends in targets:
+            for bend in bends:
+                out.append((_bent(x, s, e, h, t, bend), (e, h)))
+    return out
     axes = body_frame(x)  # rows: left, up, forward
     hands = None
     if detections is not None and len(detections):
