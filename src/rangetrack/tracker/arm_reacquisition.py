@@ -132,35 +132,3 @@ def arm_reacquisition_starts(x: np.ndarray, points: np.ndarray, corr_cap: np.nda
             for bend in bends:
                 out.append((_bent(x, s, e, h, t, bend), (e, h)))
     return out
-    axes = body_frame(x)  # rows: left, up, forward
-    hands = None
-    if detections is not None and len(detections):
-        hands = detections[np.isin(detections[:, 0].astype(int), _HANDS)]
-    shoulders = [x[s] for _, (s, _, _), _ in ARMS]
-    # (the other arm keeps the blob it holds; the trunk's own front is no blob)
-    free = ~np.isin(corr_cap, np.concatenate(arm_caps)) & ((corr_cap < 0) | (corr_sdf > fitted_m))
-    for k, (side, (s, e, h), _) in enumerate(ARMS):
-        reach = reach_margin * (np.linalg.norm(x[e] - x[s]) + np.linalg.norm(x[h] - x[e]))
-        blob = ((np.sum((points - x[s]) ** 2, axis=1) <= reach * reach)
-                & (points[:, 2] <= x[s, 2] - ahead_m) & free)  # fmt: skip
-        targets = []  # (hand target, elbow bends)
-        outward = axes[0] if side == "left" else -axes[0]
-        if np.count_nonzero(blob) >= min_points:
-            own = np.full(np.count_nonzero(blob), -1, np.int64)  # (every point of the blob counts)
-            cluster = unexplained_cluster(np.ascontiguousarray(points[blob]), own, np.zeros(len(own)), 0.0, link_m,
-                                          min_points)
-            if cluster is not None:
-                p = cluster[int(np.argmin(cluster[:, 2]))]
-                targets.append((p + _INSIDE_M * p / max(float(np.linalg.norm(p)), 1e-9), (-axes[1], outward)))
-        if hands is not None and len(hands):
-            other = shoulders[1 - k]
-            for row in hands[np.argsort(-hands[:, 4])]:
-                p = row[1:4]
-                d = np.sum((p - x[s]) ** 2)
-                if d <= reach * reach and d <= np.sum((p - other) ** 2) and np.sum((p - x[h]) ** 2) > 0.01:
-                    targets.append((p, (-axes[1],)))
-                    break
-        for t, bends in targets:
-            for bend in bends:
-                out.append((_bent(x, s, e, h, t, bend), (e, h)))
-    return out
