@@ -1,4 +1,4 @@
-"""Arm re-acquisition: an arm that has lost its points proposed again where points near its shoulder are left unexplained.
+"""Arm re-acquisition: an arm that has lost its blob in front of the body proposed onto it again.
 
 An arm reaching towards the camera is seen end-on: its forearm and hand are a small blob in
 front of the torso.  Once the track has put that arm elsewhere (hanging at the side, folded
@@ -11,7 +11,8 @@ cluster's point farthest from its root.  This proposal looks at each arm on its 
   depth by ``proposals.arm_reacquire_ahead``, that no arm's capsules explain (the torso's or a
   thigh's may: a blob in front of the trunk is within their outlier distance; the other arm
   keeps what it holds) and that lie more than two ``objective.sigma_data`` outside their
-  capsule's surface (the trunk's own front is fitted by it), their largest connected cluster (:func:`.unexplained.unexplained_cluster`);
+  capsule's surface (the trunk's own front is fitted by it), their largest connected cluster
+  (:func:`.unexplained.unexplained_cluster`);
 - the hand put at that blob's point nearest the camera in depth (a reaching hand is the arm's nearest
   part), and at the body-part detector's most confident hand vote within reach on the frames
   it ran (either label: the nearer shoulder takes a vote, so a detector that exchanges left
