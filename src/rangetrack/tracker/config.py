@@ -121,6 +121,23 @@ class OptimiserConstants:
     """The observed depth of a model point is the nearest foreground depth within this many
     pixels of its pixel (a single noisy or mixed pixel is no evidence of free space).  Large
     tuning set (baseline 0.870): 2 pixels -> 0.864."""
+    zsurface_footprint: float = 2.0
+    """A model point the Z-surface would push back is left alone when the depth observed at any
+    of eight points on the circle of this many times its capsule's radius about it (in the
+    image) lies at or in front of the capsule's surface (:func:`._kernels.project_zsurface`):
+    the capsule's own pixels are beside it.  0: the axis's pixel alone decides (as before).  A
+    forearm pointing at the camera is a blob of a few pixels; a centimetre or two sideways, its
+    axis's pixels see the trunk behind it, and each iteration pushed it back along the ray until
+    it lay on the trunk (with the true arm as the start, five iterations ended it 0.24 m off on
+    the close split's ``desk_desk_work_hips``; without the Z-surface, or with this, 0.04 m).
+    Close split, tune part (``benchmarks/bench_closerange.py``), arms only: 0 -> upper body
+    0.757, reaching hands 0.559; 2 -> 0.867, 0.787; every capsule: 1 -> 0.829, 0.666, 2 ->
+    0.850, 0.697 (the thighs then fold into the visible body: knees out of view placed out
+    0.802 -> 0.748 / 0.760, arms only 0.821).  Whole-body tune split 0.921 / 0.924 (mean /
+    pooled) -> 0.920 / 0.924 (arms only), 0.918 / 0.924 (every capsule)."""
+    zsurface_footprint_arms: bool = True
+    """``zsurface_footprint`` for the arms' capsules only (upper arms, forearms, palms); False:
+    every capsule's."""
     zsurface_max_push: float = 0.15
     """A pixel whose depth lies farther than this behind the model's surface is not trusted to
     show the person (masks spill onto the background at their edges) and does not push (metres).
@@ -321,6 +338,19 @@ class ProposalConstants:
     windows unchanged.  Of the three, the end and the straight knee only: walks 0.642, large set
     0.900; the straight knee only: 0.626, 0.904; for the arms as well: tune split 0.908 (tennis
     swings 0.924 / 0.878 -> 0.834 / 0.759).  Off: the end into the cluster only."""
+    arm_reacquire_ahead: float | None = 0.15
+    """Arm re-acquisition (part of ``jumps``; None: off; :mod:`rangetrack.tracker.arm_reacquisition`):
+    the points within an arm's reach at least this much nearer the camera than its shoulder
+    (z, metres) that no arm explains and that lie more than two ``objective.sigma_data`` outside
+    their capsule are its blob; the arm is proposed again with its hand at the blob's point
+    nearest the camera and at the detector's hand vote, its elbow bent down and out.  Tune
+    parts, off -> 0.15 (with ``optimiser.zsurface_footprint``): close split upper body 0.867 ->
+    0.881, reaching hands 0.787 -> 0.803 (``desk_cross_arms_chest`` 0.510 -> 0.652, the others
+    within 0.02 or better); whole-body tune split 0.920 / 0.924 -> 0.926 / 0.931 (mean /
+    pooled).  Without the two-sigma bound the trunk's own front was a blob on most frames (close
+    tune 0.882 / 0.790, but 320x240 ``full`` at 0.79 of the speed, and crossed arms took each
+    other's hands: ``sofa_cross_arms_hips`` 0.708); 0.25 on the camera's distance rather than
+    the depth: close tune 0.860."""
     relabel_cue: float | None = -0.3
     """Relabelling proposal (part of ``jumps``; None: off).  Feet point forwards, and a front-back
     symmetric body fits the points as well with the legs' (or the arms') left and right
@@ -589,6 +619,8 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "zsurface_tolerance": ("optimiser", "zsurface_tolerance"),
     "zsurface_tolerance_z2": ("optimiser", "zsurface_tolerance_z2"),
     "zsurface_window": ("optimiser", "zsurface_window"),
+    "zsurface_footprint": ("optimiser", "zsurface_footprint"),
+    "zsurface_footprint_arms": ("optimiser", "zsurface_footprint_arms"),
     "zsurface_max_push": ("optimiser", "zsurface_max_push"),
     "silhouette_tolerance": ("optimiser", "silhouette_tolerance"),
     "init_iterations": ("acquisition", "init_iterations"),
@@ -618,6 +650,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "unexplained_min_fraction": ("proposals", "unexplained_min_fraction"),
     "unexplained_min_points": ("proposals", "unexplained_min_points"),
     "limb_candidates": ("proposals", "limb_candidates"),
+    "arm_reacquire_ahead": ("proposals", "arm_reacquire_ahead"),
     "limb_placements": ("proposals", "limb_placements"),
     "relabel_cue": ("proposals", "relabel_cue"),
     "relabel_rate": ("proposals", "relabel_rate"),
