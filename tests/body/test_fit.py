@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rangetrack.body import default_body_model
-from rangetrack.body.fit import pose_from_joints, scale_from_joints
+from rangetrack.body.fit import lengthwise_links, pose_from_joints, scale_from_joints
 from rangetrack.body.model import JI, RESET_ROTATIONS
 from rangetrack.joints import N_JOINTS
 
@@ -77,3 +77,19 @@ def test_scale_from_joints_of_a_scaled_reference():
     assert scale_from_joints(model, targets) == pytest.approx(1.15)
     targets[3:] = np.nan
     assert scale_from_joints(model, targets) is None  # head, neck, torso: too few links
+
+
+def test_scale_from_joints_along_the_body_ignores_sides_put_together():
+    # seen side-on, a detector that cannot tell left from right puts both shoulders (and both
+    # hips, elbows, hands ...) about the same place: the widths shrink, the limbs do not
+    model = default_body_model()
+    targets = model.ref_joints[:N_JOINTS] * 1.15
+    for part in ("shoulder", "elbow", "hand", "hip", "knee", "foot"):
+        a, b = JI[f"left_{part}"], JI[f"right_{part}"]
+        targets[[a, b], 0] = 0.5 * (targets[a, 0] + targets[b, 0])  # seen side-on: the sides one behind the other
+    h_all = scale_from_joints(model, targets)
+    h_along = scale_from_joints(model, targets, lengthwise=True)
+    assert h_all < 1.1  # the widths and the trunk's diagonals pull the median down
+    assert abs(h_along - 1.15) < 0.02, (h_all, h_along)
+    assert lengthwise_links(model)[[JI["head"] in link and JI["neck"] in link for link in model.links]].all()
+    assert not lengthwise_links(model)[[set(link) == {JI["left_hip"], JI["right_hip"]} for link in model.links]].any()

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..joints import N_JOINTS
 from ._kernels import rigid_fit
-from .model import JI, TRUNK_JOINTS, BodyModel
+from .model import JI, MODEL_JOINT_NAMES, TRUNK_JOINTS, BodyModel
 
 #: Joints fitted rigidly: the trunk and the head (the head makes a trunk seen from the side, whose
 #: shoulders and hips nearly coincide in depth, well posed).
@@ -90,7 +90,23 @@ def pose_from_joints(model: BodyModel, targets: np.ndarray, scale: float, min_tr
     return x
 
 
-def scale_from_joints(model: BodyModel, targets: np.ndarray, min_links: int = 3) -> float | None:
+def lengthwise_links(model: BodyModel) -> np.ndarray:
+    """(L,) bool: the model's links along the body (within one side's limb, or both ends on the
+    midline: head to neck, neck to torso), not across it (shoulder to shoulder, hip to hip, the
+    shoulders and hips to the neck and torso).  A detector that cannot tell left from right
+    seen side-on puts both sides' joints about the same place, so across the body its distances
+    shrink."""
+    names = MODEL_JOINT_NAMES
+
+    def side(j: int) -> str:
+        n = names[j]
+        return "left" if n.startswith("left_") else ("right" if n.startswith("right_") else "mid")
+
+    return np.array([side(int(a)) == side(int(b)) for a, b in model.links], dtype=bool)
+
+
+def scale_from_joints(model: BodyModel, targets: np.ndarray, min_links: int = 3,
+                      lengthwise: bool = False) -> float | None:  # fmt: skip
     """The body scale h that the target joints' distances suggest: the median, over the model's
     links whose two joints both have a target, of the targets' distance over the reference
     length (the median keeps a wrong detection or two from moving it).
@@ -100,6 +116,7 @@ def scale_from_joints(model: BodyModel, targets: np.ndarray, min_links: int = 3)
     model : BodyModel
     targets : ndarray (15, 3) float64, camera frame, metres; NaN rows have no target
     min_links : int, fewer links with both ends known give None
+    lengthwise : bool, only the links along the body (:func:`lengthwise_links`)
 
     Returns
     -------
@@ -110,6 +127,8 @@ def scale_from_joints(model: BodyModel, targets: np.ndarray, min_links: int = 3)
     a, b = model.links[:, 0], model.links[:, 1]
     d = np.linalg.norm(tgt[a] - tgt[b], axis=1)
     ok = np.isfinite(d) & (model.link_len > 0.05)
+    if lengthwise:
+        ok &= lengthwise_links(model)
     if ok.sum() < min_links:
         return None
     return float(np.median(d[ok] / model.link_len[ok]))

@@ -107,7 +107,9 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
         targets = detection_targets(det)
         scales = scales0
         # the silhouette's height measures h only for an upright person seen whole
-        h_det = scale_from_joints(body, targets) if cut_off or a.detector_scale else None
+        # (seen whole, by the links along the body: side-on the detector puts both sides together)
+        h_det = (scale_from_joints(body, targets) if cut_off else
+                 scale_from_joints(body, targets, lengthwise=a.detector_scale_lengthwise) if a.detector_scale else None)
         if h_det is not None:
             # a person cut off by the image's edge (several scales: the silhouette's height is a
             # lower bound) may be larger still, and one bending, sitting or lying is not as tall

@@ -184,6 +184,14 @@ class AcquisitionConstants:
     is not as tall in the image as upright.  Mid-motion acquisition of ``bend_forward`` (rendered,
     seed 0, from frame 60): 0.21 of joints within 10 cm over 30 frames at the silhouette's h = 0.65,
     1.00 with h = 0.93 from the detections."""
+    detector_scale_lengthwise: bool = True
+    """With ``detector_scale``, for a person seen whole: h from the detected links along the body
+    only (:func:`rangetrack.body.fit.lengthwise_links`: the limbs, head to neck, neck to torso),
+    not across it (the shoulders', the hips' widths, the shoulders and hips to the trunk's
+    midline).  Side-on or turned away the detector puts the two sides' joints about the same
+    place, so the widths shrink and the median fell: a person side-on, turned 75 degrees from
+    the camera, acquired at h 0.92 (1.57 m) rather than the silhouette's 1.03 (true 1.12).  A
+    person cut off by the image's edge keeps every link (fewer are seen)."""
     knees: float | None = 0.3
     """At (re-)acquisition, a pose whose knees bend backwards by at least this (the sine of
     :func:`rangetrack.body.model.knee_flexion`) is turned round, if the turned pose, optimised,
@@ -420,6 +428,23 @@ class DetectorConstants:
     """While tracking, when at least this many joints' detections disagree with the smooth update
     (``detector.distance``), the whole body fitted to the detections is a proposal too (tune
     split: 6 and never the same, 0.929 / 0.932)."""
+    track_sides: bool = True
+    """While tracking, the detections' left and right are advisory: each limb's pair of chains
+    (the shoulders, elbows and hands; the hips, knees and feet) is assigned to the track's sides
+    by its own smooth update, the assignment (as labelled or exchanged) whose joints lie nearer
+    to the track's (:func:`rangetrack.tracker.proposals.sides_by_track`), so no detector proposal
+    turns a track round.  The shipped detector labels every body as if it faced the camera, its
+    left and right mirrored on a person who turns away; the front-back symmetric capsules fit the
+    mirror image as well as the truth, and the whole body fitted to mirrored detections turned
+    well-fitting tracks round (``docs/detector.md``).  At (re-)acquisition there is no track: the
+    labels count as given.  False: the labels as given while tracking too (before session 13)."""
+    side_swap_cost: float | None = None
+    """With ``track_sides``: where the detections as labelled exchange the sides of some limbs
+    against the track's (:func:`rangetrack.tracker.proposals.sides_by_track`) and at least
+    ``refit`` of them disagree with it, the whole body fitted to them as labelled is a proposal
+    too, its log P(m) lower by this (so it wins only where the track fits the depth far worse
+    than the detections' pose); None: never (a track turns round only by the other proposals
+    and at re-acquisition)."""
     facing_confidence: float = 0.0
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
@@ -591,6 +616,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "truncated_scale_factors": ("acquisition", "truncated_scale_factors"),
     "acquisition_min_confidence": ("acquisition", "min_confidence"),
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
+    "acquisition_detector_scale_lengthwise": ("acquisition", "detector_scale_lengthwise"),
     "acquisition_knees": ("acquisition", "knees"),
     "acquisition_facing_weight": ("acquisition", "facing_weight"),
     "acquisition_facing_turn": ("acquisition", "facing_turn"),
@@ -630,6 +656,8 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "detection_min_confidence": ("detector", "min_confidence"),
     "detection_distance": ("detector", "distance"),
     "detection_refit": ("detector", "refit"),
+    "detection_track_sides": ("detector", "track_sides"),
+    "detection_side_swap_cost": ("detector", "side_swap_cost"),
     "facing_confidence": ("detector", "facing_confidence"),
     "facing_weight": ("detector", "facing_weight"),
     "facing_gain": ("detector", "facing_gain"),

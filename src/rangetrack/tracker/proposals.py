@@ -400,22 +400,69 @@ def detection_targets(det: np.ndarray) -> np.ndarray:
     return targets
 
 
+#: The chains whose left and right :func:`sides_by_track` assigns together: (left joints, right
+#: joints) of the arms and of the legs, root first.
+SIDE_CHAINS: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...] = tuple(
+    (tuple(JOINT_INDEX[f"left_{n}"] for n in names), tuple(JOINT_INDEX[f"right_{n}"] for n in names))
+    for names in (("shoulder", "elbow", "hand"), ("hip", "knee", "foot"))
+)  # fmt: skip
+_SIDE_SWAP = np.arange(N_JOINTS)
+for _left, _right in SIDE_CHAINS:
+    _SIDE_SWAP[list(_left)], _SIDE_SWAP[list(_right)] = _right, _left
+
+
+def sides_by_track(det: np.ndarray, x: np.ndarray, cap: float) -> np.ndarray:
+    """Detections ``det`` (n, 5) with the left and right of each pair of chains of
+    :data:`SIDE_CHAINS` (the arms, the legs) assigned by the pose ``x`` (J, 3) rather than by
+    their labels: exchanged where that puts them nearer to ``x``'s joints, each row's squared
+    distance to the joint it would move capped at ``cap`` squared (metres; a detection that far
+    disagrees with either side alike), after ``x`` is moved by the detections' median offset from
+    it (a track that lags behind a fast motion still tells its sides); as labelled when neither is
+    nearer.  The detector's left and right are advisory: it labels a person seen from behind as
+    one facing the camera, and the track's own continuity knows better which side is which."""
+    if len(det) == 0:
+        return det
+    j = det[:, 0].astype(np.int64)
+    xt = x[:N_JOINTS] + np.median(det[:, 1:4] - x[j], axis=0)
+    out = det
+    cap2 = cap * cap
+    for left, right in SIDE_CHAINS:
+        rows = np.flatnonzero(np.isin(j, left + right))
+        if len(rows) == 0:
+            continue
+        own = np.minimum(np.sum((det[rows, 1:4] - xt[j[rows]]) ** 2, axis=1), cap2)
+        other = np.minimum(np.sum((det[rows, 1:4] - xt[_SIDE_SWAP[j[rows]]]) ** 2, axis=1), cap2)
+        if other.sum() < own.sum():
+            if out is det:
+                out = det.copy()
+            out[rows, 0] = _SIDE_SWAP[j[rows]]
+    if out is det:
+        return det
+    return out[np.argsort(out[:, 0], kind="stable")]
+
+
 def detector_candidates(x: np.ndarray, prev: np.ndarray, det: np.ndarray, body: BodyModel, scale: float,
                         c: TrackerConfig) -> list[Candidate]:
     """The detector's proposals for the smooth update ``x`` (previous pose ``prev``) from the
-    frame's detections ``det`` (n, 5): only the most confident detection of each joint, and
+    frame's detections ``det`` (n, 5): only the most confident detection of each joint, its
+    left and right assigned by ``x`` (:func:`sides_by_track`, with ``detector.track_sides``), and
     only those farther than ``detector.distance`` from ``x``'s joint (the others agree with the
     track and add nothing).  Each chain of :data:`DETECTOR_GROUPS` with such detections moves
     onto them (root first, the joints below following), x_prior the previous pose moved the
     same way; when ``detector.refit`` or more joints disagree, the whole body fitted to every
     detected joint (:func:`rangetrack.body.fit.pose_from_joints`) is one more, without a motion
-    prior (a structural jump, like the reset: a body that turned round or went upside down).
+    prior (a structural jump, like the reset: a body that turned round or went upside down);
+    with ``detector.side_swap_cost``, where the labels as given exchange some limbs' sides, the
+    whole body fitted to them as labelled is one more, its log P(m) lower by that cost.
     log P(m) = log(jump_probability * mean confidence)."""
     d = c.detector
     jump_probability = c.objective.jump_probability
     top = top_detections(det)
     if len(top) == 0:
         return []
+    labelled = top
+    if d.track_sides:
+        top = sides_by_track(top, x, d.distance)
     j = top[:, 0].astype(int)
     off = np.sum((top[:, 1:4] - x[j]) ** 2, axis=1) > d.distance ** 2
     if not off.any():
@@ -434,6 +481,15 @@ def detector_candidates(x: np.ndarray, prev: np.ndarray, det: np.ndarray, body: 
         if start is not None:
             conf = float(np.clip(top[:, 4].mean(), 1e-6, 1.0))
             out.append(Candidate(REFIT_PROPOSAL, start, start, math.log(jump_probability * conf)))
+    if top is not labelled and d.side_swap_cost is not None:
+        # the labels as given turn the track round: only a track that fits far worse may take them
+        lj = labelled[:, 0].astype(int)
+        if np.count_nonzero(np.sum((labelled[:, 1:4] - x[lj]) ** 2, axis=1) > d.distance ** 2) >= d.refit:
+            start = pose_from_joints(body, detection_targets(labelled), scale)
+            if start is not None:
+                conf = float(np.clip(labelled[:, 4].mean(), 1e-6, 1.0))
+                out.append(Candidate(REFIT_PROPOSAL, start, start,
+                                     math.log(jump_probability * conf) - d.side_swap_cost))
     return out
 
 

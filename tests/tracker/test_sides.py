@@ -1,0 +1,73 @@
+"""The detector's left and right are advisory while tracking: the track's own pose assigns them."""
+
+import numpy as np
+
+from rangetrack.body import default_body_model
+from rangetrack.body.model import turn_round
+from rangetrack.detector.facing import lateral_axis
+from rangetrack.joints import JOINT_INDEX as J
+from rangetrack.joints import JOINT_NAMES, N_JOINTS
+from rangetrack.tracker import TrackerConfig
+from rangetrack.tracker.proposals import REFIT_PROPOSAL, detector_candidates, sides_by_track
+
+
+def _pose() -> np.ndarray:
+    """The reference body 3 m in front of the camera, turned away from it (its back to the camera)."""
+    body = default_body_model()
+    x = turn_round(body.ref_joints.copy())
+    x[:, 2] += 3.0
+    return x
+
+
+def _mirrored_detections(x: np.ndarray, shift: float = 0.0) -> np.ndarray:
+    """What the shipped detector reports of a body seen from behind: every joint found, its left
+    and right exchanged (it labels every body as if it faced the camera), optionally all moved
+    ``shift`` metres sideways."""
+    rows = []
+    for name in JOINT_NAMES:
+        seen = name.replace("left_", "@").replace("right_", "left_").replace("@", "right_")
+        rows.append([J[name], *(x[J[seen]] + [shift, 0.0, 0.0]), 0.9])
+    return np.array(rows)
+
+
+def test_mirrored_labels_are_assigned_to_the_track_sides():
+    x = _pose()
+    det = _mirrored_detections(x)
+    out = sides_by_track(det, x, 0.3)
+    assert len(out) == N_JOINTS and (np.diff(out[:, 0]) > 0).all()  # still one row per joint, in joint order
+    np.testing.assert_allclose(out[:, 1:4], x[out[:, 0].astype(int)])  # each on its own joint of the track
+    # labels that agree with the track stay as they are; so does an arm whose sides no distance tells
+    own = det.copy()
+    own[:, 0] = np.arange(N_JOINTS)
+    own[:, 1:4] = x[:N_JOINTS]
+    np.testing.assert_array_equal(sides_by_track(own, x, 0.3), own)
+    both = own.copy()
+    for left, right in (("left_shoulder", "right_shoulder"), ("left_elbow", "right_elbow"), ("left_hand", "right_hand")):
+        both[[J[left], J[right]], 1:4] = 0.5 * (x[J[left]] + x[J[right]])  # each pair at its midpoint
+    np.testing.assert_array_equal(sides_by_track(both, x, 0.3), both)
+
+
+def test_one_limb_on_the_wrong_side_is_still_proposed_where_it_was_detected():
+    x = _pose()
+    det = np.array([[J[n], *x[J[n]], 0.9] for n in JOINT_NAMES])
+    hand = J["left_hand"]
+    det[hand, 1:4] = x[hand] + [0.0, -0.45, 0.0]  # the left hand raised, the track's left hand left behind
+    out = sides_by_track(det, x, 0.3)
+    np.testing.assert_array_equal(out, det)  # the shoulders and elbows decide the arms' sides
+    starts = [cand.start for cand in detector_candidates(x, x, det, default_body_model(), 1.0, TrackerConfig())]
+    assert any(np.allclose(s[hand], det[hand, 1:4]) for s in starts)
+
+
+def test_no_detector_proposal_turns_a_turned_away_track_round():
+    # the mirrored detections lie 0.35 m off the track: every joint disagrees, so the whole body
+    # fitted to them is proposed too (detector.refit)
+    x = _pose()
+    det = _mirrored_detections(x, shift=0.35)
+    body = default_body_model()
+    lat = lateral_axis(x[:N_JOINTS])
+    for track_sides, turned in ((True, False), (False, True)):
+        cfg = TrackerConfig().with_(**{"detector.track_sides": track_sides})
+        cands = detector_candidates(x, x, det, body, 1.0, cfg)
+        assert any(c.m == REFIT_PROPOSAL for c in cands)
+        facing = [float(lateral_axis(c.start[:N_JOINTS]) @ lat) < 0.0 for c in cands if c.m == REFIT_PROPOSAL]
+        assert all(f == turned for f in facing), (track_sides, facing)  # (the labels as given turn it round)
