@@ -5,9 +5,11 @@ import numpy as np
 from rangetrack.body import default_body_model
 from rangetrack.body.model import turn_round
 from rangetrack.detector.facing import lateral_axis
+from rangetrack.evaluation.metrics import joint_errors
 from rangetrack.joints import JOINT_INDEX as J
 from rangetrack.joints import JOINT_NAMES, N_JOINTS
-from rangetrack.tracker import TrackerConfig
+from rangetrack.synth import make_sequence
+from rangetrack.tracker import Tracker, TrackerConfig
 from rangetrack.tracker.proposals import REFIT_PROPOSAL, detector_candidates, sides_by_track
 
 
@@ -71,3 +73,22 @@ def test_no_detector_proposal_turns_a_turned_away_track_round():
         assert any(c.m == REFIT_PROPOSAL for c in cands)
         facing = [float(lateral_axis(c.start[:N_JOINTS]) @ lat) < 0.0 for c in cands if c.m == REFIT_PROPOSAL]
         assert all(f == turned for f in facing), (track_sides, facing)  # (the labels as given turn it round)
+
+
+def _mirrored_share(est: np.ndarray, gt: np.ndarray) -> float:
+    """The share of frames whose track faces the wrong way: its left-right axis more than 90
+    degrees from the true one's in the camera's x-z plane (``benchmarks/bench_facing_track.py``)."""
+    xz = np.array([1.0, 0.0, 1.0])
+    return float((np.sum(lateral_axis(est) * xz * lateral_axis(gt), axis=1) < 0).mean())
+
+
+def test_a_person_walking_away_is_not_turned_round_by_the_detector():
+    # turns round, walks away from the camera, turns again and walks back: upright throughout.
+    # With the detector's labels as given (main before session 13) the whole body fitted to them
+    # turned the track round at frame 49 and again at 104, and it stayed mirrored to frame 249
+    # (0.54 of the frames); the walking-direction proposal cannot help a body walking straight away
+    seq = make_sequence("walk_away", frames=300, seed=1020)
+    tracker = Tracker(TrackerConfig.preset("full"), seq.intrinsics)
+    est = np.array([tracker.step(seq.depth_mm[t], seq.mask[t]).joints for t in range(len(seq))])
+    assert _mirrored_share(est, seq.joints) <= 0.05
+    assert (joint_errors(est, seq.joints) <= 0.1).mean() >= 0.85

@@ -192,6 +192,10 @@ class AcquisitionConstants:
     place, so the widths shrink and the median fell: a person side-on, turned 75 degrees from
     the camera, acquired at h 0.92 (1.57 m) rather than the silhouette's 1.03 (true 1.12).  A
     person cut off by the image's edge keeps every link (fewer are seen)."""
+    detector_scale_above: bool = False
+    """With ``detector_scale``, for a person seen whole: h fitted to the detections is a candidate
+    only when larger than the silhouette's (a person bending, sitting or lying is shorter in the
+    image than upright, never taller but with the arms raised)."""
     knees: float | None = 0.3
     """At (re-)acquisition, a pose whose knees bend backwards by at least this (the sine of
     :func:`rangetrack.body.model.knee_flexion`) is turned round, if the turned pose, optimised,
@@ -617,6 +621,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "acquisition_min_confidence": ("acquisition", "min_confidence"),
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
     "acquisition_detector_scale_lengthwise": ("acquisition", "detector_scale_lengthwise"),
+    "acquisition_detector_scale_above": ("acquisition", "detector_scale_above"),
     "acquisition_knees": ("acquisition", "knees"),
     "acquisition_facing_weight": ("acquisition", "facing_weight"),
     "acquisition_facing_turn": ("acquisition", "facing_turn"),
