@@ -110,8 +110,6 @@ def acquire(fit: FrameFit, c: TrackerConfig, body: BodyModel, placer: Placer, ow
         # (seen whole, by the links along the body: side-on the detector puts both sides together)
         h_det = (scale_from_joints(body, targets) if cut_off else
                  scale_from_joints(body, targets, lengthwise=a.detector_scale_lengthwise) if a.detector_scale else None)
-        if h_det is not None and not cut_off and a.detector_scale_above and h_det <= max(scales0):
-            h_det = None  # seen whole, a person is at least as tall as the silhouette says
         if h_det is not None:
             # a person cut off by the image's edge (several scales: the silhouette's height is a
             # lower bound) may be larger still, and one bending, sitting or lying is not as tall

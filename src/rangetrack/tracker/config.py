@@ -189,13 +189,19 @@ class AcquisitionConstants:
     only (:func:`rangetrack.body.fit.lengthwise_links`: the limbs, head to neck, neck to torso),
     not across it (the shoulders', the hips' widths, the shoulders and hips to the trunk's
     midline).  Side-on or turned away the detector puts the two sides' joints about the same
-    place, so the widths shrink and the median fell: a person side-on, turned 75 degrees from
-    the camera, acquired at h 0.92 (1.57 m) rather than the silhouette's 1.03 (true 1.12).  A
-    person cut off by the image's edge keeps every link (fewer are seen)."""
-    detector_scale_above: bool = False
-    """With ``detector_scale``, for a person seen whole: h fitted to the detections is a candidate
-    only when larger than the silhouette's (a person bending, sitting or lying is shorter in the
-    image than upright, never taller but with the arms raised)."""
+    place, so the widths shrink and the median fell (test split's cmu_131_03, side-on, turned 75
+    degrees from the camera: acquired at h 0.92 rather than the silhouette's 1.03, true 1.13).
+    The detections' h against the true one on the tune split and the 4 facing motions (every
+    fifth frame, 1062 frames; the confident detections, ``detector.min_confidence``): median
+    error 7.6 % -> 4.4 %, within 5 % 0.22 -> 0.58 of the frames (all of them 7.7 % -> 4.1 %
+    facing the camera, 9.7 % -> 5.7 % side-on or turned away; the lateral links are short even
+    facing it).  Tracking (``docs/tracker.md``): tune split 0.921 / 0.924 -> 0.916 / 0.922
+    (mean / pooled; one walk, cmu_131_01_s1011, 0.903 -> 0.825 at h 0.93 rather than 0.98, true
+    0.97), mid-motion acquisition (``bench_acquisition.py --every 20``, 190 starts) 0.861 ->
+    0.862, test split 0.839 / 0.874 -> 0.876 / 0.887.  Tried: the detections' h a candidate only
+    when above the silhouette's (a person seen whole is at least that tall, but with the arms
+    raised): mid-motion acquisition 0.851 (a hand stand 0.603 -> 0.494), not kept.  A person cut
+    off by the image's edge keeps every link (fewer are seen)."""
     knees: float | None = 0.3
     """At (re-)acquisition, a pose whose knees bend backwards by at least this (the sine of
     :func:`rangetrack.body.model.knee_flexion`) is turned round, if the turned pose, optimised,
@@ -441,14 +447,11 @@ class DetectorConstants:
     left and right mirrored on a person who turns away; the front-back symmetric capsules fit the
     mirror image as well as the truth, and the whole body fitted to mirrored detections turned
     well-fitting tracks round (``docs/detector.md``).  At (re-)acquisition there is no track: the
-    labels count as given.  False: the labels as given while tracking too (before session 13)."""
-    side_swap_cost: float | None = None
-    """With ``track_sides``: where the detections as labelled exchange the sides of some limbs
-    against the track's (:func:`rangetrack.tracker.proposals.sides_by_track`) and at least
-    ``refit`` of them disagree with it, the whole body fitted to them as labelled is a proposal
-    too, its log P(m) lower by this (so it wins only where the track fits the depth far worse
-    than the detections' pose); None: never (a track turns round only by the other proposals
-    and at re-acquisition)."""
+    labels count as given.  False: the labels as given while tracking too (before session 13).
+    Tune split: no change (0.921 / 0.924; while tracking the detector's limb proposals won 2 of its
+    4106 frames, its whole-body fit none); the
+    4 facing motions of the tune split (primitive bodies, rendered at main): 0.704 -> 0.801, the
+    walk away from the camera 0.544 -> 0.935 (mirrored frames 0.54 -> 0)."""
     facing_confidence: float = 0.0
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
@@ -621,7 +624,6 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "acquisition_min_confidence": ("acquisition", "min_confidence"),
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
     "acquisition_detector_scale_lengthwise": ("acquisition", "detector_scale_lengthwise"),
-    "acquisition_detector_scale_above": ("acquisition", "detector_scale_above"),
     "acquisition_knees": ("acquisition", "knees"),
     "acquisition_facing_weight": ("acquisition", "facing_weight"),
     "acquisition_facing_turn": ("acquisition", "facing_turn"),
@@ -662,7 +664,6 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "detection_distance": ("detector", "distance"),
     "detection_refit": ("detector", "refit"),
     "detection_track_sides": ("detector", "track_sides"),
-    "detection_side_swap_cost": ("detector", "side_swap_cost"),
     "facing_confidence": ("detector", "facing_confidence"),
     "facing_weight": ("detector", "facing_weight"),
     "facing_gain": ("detector", "facing_gain"),
