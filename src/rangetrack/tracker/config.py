@@ -448,10 +448,10 @@ class DetectorConstants:
     mirror image as well as the truth, and the whole body fitted to mirrored detections turned
     well-fitting tracks round (``docs/detector.md``).  At (re-)acquisition there is no track: the
     labels count as given.  False: the labels as given while tracking too (before session 13).
-    Tune split: no change (0.921 / 0.924; while tracking the detector's limb proposals won 2 of its
-    4106 frames, its whole-body fit none); the
-    4 facing motions of the tune split (primitive bodies, rendered at main): 0.704 -> 0.801, the
-    walk away from the camera 0.544 -> 0.935 (mirrored frames 0.54 -> 0)."""
+    Tune split: no change (0.921 / 0.924; while tracking the detector's limb proposals won 2 of
+    its 4106 frames, its whole-body fit none); the 4 facing motions of the tune split (primitive
+    bodies, rendered at main): 0.704 -> 0.801, the walk away from the camera 0.544 -> 0.935
+    (mirrored frames 0.54 -> 0)."""
     facing_confidence: float = 0.0
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
