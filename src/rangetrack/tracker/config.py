@@ -184,7 +184,7 @@ class AcquisitionConstants:
     is not as tall in the image as upright.  Mid-motion acquisition of ``bend_forward`` (rendered,
     seed 0, from frame 60): 0.21 of joints within 10 cm over 30 frames at the silhouette's h = 0.65,
     1.00 with h = 0.93 from the detections."""
-    detector_scale_lengthwise: bool = True
+    detector_scale_lengthwise: bool = False
     """With ``detector_scale``, for a person seen whole: h from the detected links along the body
     only (:func:`rangetrack.body.fit.lengthwise_links`: the limbs, head to neck, neck to torso),
     not across it (the shoulders', the hips' widths, the shoulders and hips to the trunk's
