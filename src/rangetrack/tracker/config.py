@@ -198,7 +198,10 @@ class AcquisitionConstants:
     facing it).  Tracking (``docs/tracker.md``): tune split 0.921 / 0.924 -> 0.916 / 0.922
     (mean / pooled; one walk, cmu_131_01_s1011, 0.903 -> 0.825 at h 0.93 rather than 0.98, true
     0.97), mid-motion acquisition (``bench_acquisition.py --every 20``, 190 starts) 0.861 ->
-    0.862, test split 0.839 / 0.874 -> 0.876 / 0.887.  Tried: the detections' h a candidate only
+    0.862, test split 0.839 / 0.874 -> 0.876 / 0.887 (cmu_131_03 0.432 -> 0.748), mesh test
+    split 0.835 / 0.841 -> 0.801 / 0.820 (cmu_131_02 0.843 -> 0.767): the objective takes the
+    less biased h more often, and a few per cent short tracks no better than the silhouette's,
+    so off.  Tried: the detections' h a candidate only
     when above the silhouette's (a person seen whole is at least that tall, but with the arms
     raised): mid-motion acquisition 0.851 (a hand stand 0.603 -> 0.494), not kept.  A person cut
     off by the image's edge keeps every link (fewer are seen)."""
