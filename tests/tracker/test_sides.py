@@ -44,8 +44,9 @@ def test_mirrored_labels_are_assigned_to_the_track_sides():
     own[:, 1:4] = x[:N_JOINTS]
     np.testing.assert_array_equal(sides_by_track(own, x, 0.3), own)
     both = own.copy()
-    for left, right in (("left_shoulder", "right_shoulder"), ("left_elbow", "right_elbow"), ("left_hand", "right_hand")):
-        both[[J[left], J[right]], 1:4] = 0.5 * (x[J[left]] + x[J[right]])  # each pair at its midpoint
+    for part in ("shoulder", "elbow", "hand"):
+        pair = [J[f"left_{part}"], J[f"right_{part}"]]
+        both[pair, 1:4] = 0.5 * (x[pair[0]] + x[pair[1]])  # each pair at its midpoint
     np.testing.assert_array_equal(sides_by_track(both, x, 0.3), both)
 
 
