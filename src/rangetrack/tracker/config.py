@@ -205,6 +205,27 @@ class AcquisitionConstants:
     is not as tall in the image as upright.  Mid-motion acquisition of ``bend_forward`` (rendered,
     seed 0, from frame 60): 0.21 of joints within 10 cm over 30 frames at the silhouette's h = 0.65,
     1.00 with h = 0.93 from the detections."""
+    detector_scale_lengthwise: bool = False
+    """With ``detector_scale``, for a person seen whole: h from the detected links along the body
+    only (:func:`rangetrack.body.fit.lengthwise_links`: the limbs, head to neck, neck to torso),
+    not across it (the shoulders', the hips' widths, the shoulders and hips to the trunk's
+    midline).  Side-on or turned away the detector puts the two sides' joints about the same
+    place, so the widths shrink and the median fell (test split's cmu_131_03, side-on, turned 75
+    degrees from the camera: acquired at h 0.92 rather than the silhouette's 1.03, true 1.13).
+    The detections' h against the true one on the tune split and the 4 facing motions (every
+    fifth frame, 1062 frames; the confident detections, ``detector.min_confidence``): median
+    error 7.6 % -> 4.4 %, within 5 % 0.22 -> 0.58 of the frames (all of them 7.7 % -> 4.1 %
+    facing the camera, 9.7 % -> 5.7 % side-on or turned away; the lateral links are short even
+    facing it).  Tracking (``docs/tracker.md``): tune split 0.921 / 0.924 -> 0.916 / 0.922
+    (mean / pooled; one walk, cmu_131_01_s1011, 0.903 -> 0.825 at h 0.93 rather than 0.98, true
+    0.97), mid-motion acquisition (``bench_acquisition.py --every 20``, 190 starts) 0.861 ->
+    0.862, test split 0.839 / 0.874 -> 0.876 / 0.887 (cmu_131_03 0.432 -> 0.748), mesh test
+    split 0.835 / 0.841 -> 0.801 / 0.820 (cmu_131_02 0.843 -> 0.767): the objective takes the
+    less biased h more often, and a few per cent short tracks no better than the silhouette's,
+    so off.  Tried: the detections' h a candidate only
+    when above the silhouette's (a person seen whole is at least that tall, but with the arms
+    raised): mid-motion acquisition 0.851 (a hand stand 0.603 -> 0.494), not kept.  A person cut
+    off by the image's edge keeps every link (fewer are seen)."""
     knees: float | None = 0.3
     """At (re-)acquisition, a pose whose knees bend backwards by at least this (the sine of
     :func:`rangetrack.body.model.knee_flexion`) is turned round, if the turned pose, optimised,
@@ -454,6 +475,20 @@ class DetectorConstants:
     """While tracking, when at least this many joints' detections disagree with the smooth update
     (``detector.distance``), the whole body fitted to the detections is a proposal too (tune
     split: 6 and never the same, 0.929 / 0.932)."""
+    track_sides: bool = True
+    """While tracking, the detections' left and right are advisory: each limb's pair of chains
+    (the shoulders, elbows and hands; the hips, knees and feet) is assigned to the track's sides
+    by its own smooth update, the assignment (as labelled or exchanged) whose joints lie nearer
+    to the track's (:func:`rangetrack.tracker.proposals.sides_by_track`), so no detector proposal
+    turns a track round.  The shipped detector labels every body as if it faced the camera, its
+    left and right mirrored on a person who turns away; the front-back symmetric capsules fit the
+    mirror image as well as the truth, and the whole body fitted to mirrored detections turned
+    well-fitting tracks round (``docs/detector.md``).  At (re-)acquisition there is no track: the
+    labels count as given.  False: the labels as given while tracking too (before session 13).
+    Tune split: no change (0.921 / 0.924; while tracking the detector's limb proposals won 2 of
+    its 4106 frames, its whole-body fit none); the 4 facing motions of the tune split (primitive
+    bodies, rendered at main): 0.704 -> 0.801, the walk away from the camera 0.544 -> 0.935
+    (mirrored frames 0.54 -> 0)."""
     facing_confidence: float = 0.0
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
@@ -627,6 +662,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "truncated_scale_factors": ("acquisition", "truncated_scale_factors"),
     "acquisition_min_confidence": ("acquisition", "min_confidence"),
     "acquisition_detector_scale": ("acquisition", "detector_scale"),
+    "acquisition_detector_scale_lengthwise": ("acquisition", "detector_scale_lengthwise"),
     "acquisition_knees": ("acquisition", "knees"),
     "acquisition_facing_weight": ("acquisition", "facing_weight"),
     "acquisition_facing_turn": ("acquisition", "facing_turn"),
@@ -667,6 +703,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "detection_min_confidence": ("detector", "min_confidence"),
     "detection_distance": ("detector", "distance"),
     "detection_refit": ("detector", "refit"),
+    "detection_track_sides": ("detector", "track_sides"),
     "facing_confidence": ("detector", "facing_confidence"),
     "facing_weight": ("detector", "facing_weight"),
     "facing_gain": ("detector", "facing_gain"),
