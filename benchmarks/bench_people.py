@@ -2,7 +2,7 @@
 
 Usage: ``python benchmarks/bench_people.py [SET_DIR] [--oracle] [--frames N] [--only TEXT]
 [--max-people N|auto] [--min-visible 0.25] [--alone-segment] [--segment] [--visible-px 800]
-[--stages] [--no-alone] [--json OUT]``
+[--stages] [--cpu] [--no-alone] [--json OUT]``
 
 ``SET_DIR`` is a folder written by ``rangetrack synth --benchmark`` (default out/bench): every
 sequence of ``SET_DIR/people`` is tracked with ``rangetrack.tracker.multi.track_people`` and
@@ -29,8 +29,8 @@ per-joint states (``people_joint_state``) against each person's visible joints
 multi-person tracker stage by stage (ms a frame: the segmentation's steps, the trackers', the
 body signature, the rest), best with ``--no-alone`` (the people alone not tracked: no ratios).
 Without ``rangetrack.tracker.multi`` (before the multi-person tracker is merged) the
-script says so and stops, unless ``--oracle``. Timings are wall-clock on one thread, after a
-warm-up of five frames (numba compilation) that is not timed.
+script says so and stops, unless ``--oracle``. Timings are wall-clock (``--cpu``: the
+process's CPU time) on one thread, after a warm-up of five frames (numba compilation) that is not timed.
 """
 
 from __future__ import annotations
@@ -109,9 +109,9 @@ STAGES = (
 )
 
 
-def _time_stages(totals: dict) -> None:
-    """Wrap the functions of :data:`STAGES` so that each call adds its wall-clock time to
-    ``totals[label]`` (seconds); for ``--stages``."""
+def _time_stages(totals: dict, clock=time.perf_counter) -> None:
+    """Wrap the functions of :data:`STAGES` so that each call adds its time by ``clock`` (wall
+    clock, or with ``--cpu`` the process's CPU time) to ``totals[label]`` (seconds); for ``--stages``."""
     import functools  # noqa: PLC0415
     import importlib  # noqa: PLC0415
 
@@ -123,11 +123,11 @@ def _time_stages(totals: dict) -> None:
         totals.setdefault(label, 0.0)
 
         def wrapped(*a, _fn=fn, _label=label, **k):
-            t0 = time.perf_counter()
+            t0 = clock()
             try:
                 return _fn(*a, **k)
             finally:
-                totals[_label] += time.perf_counter() - t0
+                totals[_label] += clock() - t0
 
         functools.update_wrapper(wrapped, fn)
         setattr(owner, name, wrapped)
@@ -158,6 +158,8 @@ def main() -> int:
                     "with at least this many of its pixels in sight (default 800: the walker behind's figure)")
     ap.add_argument("--stages", action="store_true", help="time the multi-person tracker stage by stage (ms a "
                     "frame; the timers add a little overhead)")
+    ap.add_argument("--cpu", action="store_true", help="time by the process's CPU time, not the wall clock "
+                    "(fps and --stages: a loaded machine's waiting is not counted)")
     ap.add_argument("--no-alone", action="store_true", help="skip tracking each person alone (no ratios)")
     ap.add_argument("--preset", default="full")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write every figure to OUT (JSON)")
@@ -197,6 +199,7 @@ def main() -> int:
     results = []
     warmed = False
     stage_s = {"load": 0.0, "track": 0.0, "track_alone": 0.0, "evaluate": 0.0}
+    clock = time.process_time if args.cpu else time.perf_counter
     print(f"{'sequence':44s} {'P':>2s} {'MOTA':>6s} {'IDF1':>6s} {'IDSW':>4s} {'miss':>5s} {'FP':>5s} "
           f"{'re-entry':>8s} {'fps':>6s}   per person: accuracy among others / alone = ratio")  # fmt: skip
     for e in entries:
@@ -210,15 +213,15 @@ def main() -> int:
             track_people(seq.subsequence(0, min(5, len(seq))), cfg, max_people)
             warmed = True
             if args.stages:
-                _time_stages(stage_times)
-        t0 = time.perf_counter()
+                _time_stages(stage_times, clock)
+        t0 = clock()
         if args.oracle:
             pred_ids, pred = seq.person_ids + 100, seq.people_joints.copy()
         else:
             run = dataclasses.replace(seq, mask=None, people_mask=None) if args.segment else seq
             track = track_people(run, cfg, max_people)
             pred_ids, pred = _pred_arrays(track)
-        track_s = time.perf_counter() - t0
+        track_s = clock() - t0
         stage_s["track"] += track_s
         n_tracked += len(seq)
         t0 = time.perf_counter()
@@ -311,11 +314,13 @@ def main() -> int:
               f"inferred precision {pooled('joint_state', 'inferred_precision'):.3f}, recall "
               f"{pooled('joint_state', 'inferred_recall'):.3f}")  # fmt: skip
     if two and not args.oracle:
-        print(f"speed with 2 people at 320x240: {np.mean(two):.1f} fps (goal {FPS_GOAL}; one thread, wall clock)")
+        print(f"speed with 2 people at 320x240: {np.mean(two):.1f} fps (goal {FPS_GOAL}; one thread, "
+              f"{'CPU time' if args.cpu else 'wall clock'})")
     if args.stages and n_tracked:
         # (the single-person tracks of the people alone are timed too: only the multi-person
         # tracker's frames are, through MultiTracker.step's share of the trackers' time)
-        print(f"stages of the multi-person tracker, ms a frame over {n_tracked} frames (wall clock, nested "
+        print(f"stages of the multi-person tracker, ms a frame over {n_tracked} frames "
+              f"({'CPU time' if args.cpu else 'wall clock'}, nested "
               "stages indented; --no-alone to leave out the alone tracks' share of the trackers):")
         for _, _, label in STAGES:
             if stage_times.get(label):

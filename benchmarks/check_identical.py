@@ -2,7 +2,8 @@
 
 Usage::
 
-    python benchmarks/check_identical.py --save REF.npz [--parts tune test people shape extras] [--only TEXT]
+    python benchmarks/check_identical.py --save REF.npz [--parts tune test people shape extras segment
+        people_depth] [--only TEXT]
     python benchmarks/check_identical.py --check REF.npz [REF2.npz ...] [--only TEXT]
 
 ``--save`` tracks every sequence of the selected parts and stores everything that must not
@@ -20,6 +21,10 @@ The parts (each sequence is tracked by a fresh tracker, ``full`` preset unless s
   (:func:`rangetrack.tracker.multi.track_people`, ``--max-people auto``);
 - ``shape``: every sequence of ``--shape-set`` (``benchmarks/make_shape_set.py``) with
   ``shape_adaptation=True``;
+- ``segment``: every sequence of ``tune`` and ``test`` without its mask, segmented by the
+  single-person segmenter (:func:`track_sequence`'s);
+- ``people_depth``: every sequence of ``people`` without its masks, the people segmented from
+  the depth alone (``--max-people auto``, as ``bench_people.py --segment``);
 - ``extras``: the code paths the default configuration does not take, on the first frames of a
   few sequences: ``aicp``, shape adaptation with the limbs' radii, acquisition rounds (``rangetrack
   live``'s), the stage-by-stage optimisation of ``timing=True``, and detections given to
@@ -46,7 +51,9 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-PARTS = ("tune", "test", "people", "shape", "extras")
+PARTS = ("tune", "test", "people", "shape", "extras", "segment", "people_depth")
+#: ``--save``'s parts unless told (the segmentation's two are asked for by name).
+DEFAULT_PARTS = PARTS[:5]
 #: (name, preset, changes, split, sequence, frames, with detections) of the extras part.
 EXTRAS = (
     ("aicp", "aicp", {}, "tune", "wave_s1002_kinect", 120, False),
@@ -131,6 +138,13 @@ def _track_single(seq, cfg, with_detections: bool = False) -> dict[str, np.ndarr
     return out
 
 
+def _without_masks(seq):
+    """``seq`` without its masks (the segmentation from the depth alone)."""
+    import dataclasses  # noqa: PLC0415
+
+    return dataclasses.replace(seq, mask=None, people_mask=None)
+
+
 def _track_people(seq, cfg) -> dict[str, np.ndarray]:
     from rangetrack.tracker.multi import track_people  # noqa: PLC0415
 
@@ -163,6 +177,17 @@ def _jobs(parts, set_dir: Path, shape_set: Path):
             cfg = _config("full", {})
             for path in sorted((set_dir / "people").glob("*.npz")):
                 jobs.append((f"people/{path.stem}", path, None, lambda s, c=cfg: _track_people(s, c)))
+        elif part == "segment":
+            cfg = _config("full", {})
+            for split in ("tune", "test"):
+                for path in sorted((set_dir / split).glob("*.npz")):
+                    jobs.append((f"segment/{split}/{path.stem}", path, None,
+                                 lambda s, c=cfg: _track_single(_without_masks(s), c)))
+        elif part == "people_depth":
+            cfg = _config("full", {})
+            for path in sorted((set_dir / "people").glob("*.npz")):
+                jobs.append((f"people_depth/{path.stem}", path, None,
+                             lambda s, c=cfg: _track_people(_without_masks(s), c)))
         elif part == "shape":
             cfg = _config("full", {"shape_adaptation": True})
             paths = sorted(shape_set.glob("*/*.npz"))
@@ -192,7 +217,8 @@ def main() -> int:
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument("--save", metavar="REF.npz", help="track and store the reference")
     mode.add_argument("--check", metavar="REF.npz", nargs="+", help="track and compare with the reference(s)")
-    ap.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS), help="with --save (default all)")
+    ap.add_argument("--parts", nargs="+", choices=PARTS, default=list(DEFAULT_PARTS),
+                    help=f"with --save (default {' '.join(DEFAULT_PARTS)})")
     ap.add_argument("--set-dir", default="out/bench")
     ap.add_argument("--shape-set", default="out/shape_set")
     ap.add_argument("--only", metavar="TEXT", help="only sequences whose key contains TEXT")

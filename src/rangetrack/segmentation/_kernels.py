@@ -352,3 +352,36 @@ def nearest_body(points, a, b, radii):
                     best = d
                     out[i] = k
     return out
+
+
+@numba.njit(cache=True)
+def lut_labels(labels, lut):
+    """``lut[labels]`` (NumPy's gather, a third of its time): (H, W) of ``lut``'s dtype.
+
+    Parameters
+    ----------
+    labels : ndarray (H, W) int32, component labels 0..n; lut : ndarray (n + 1,)
+    """
+    h, w = labels.shape
+    out = np.empty((h, w), lut.dtype)
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = lut[labels[r, c]]
+    return out
+
+
+@numba.njit(cache=True)
+def label_counts(labels, where, n):
+    """``np.bincount(labels[where], minlength=n + 1)``: (n + 1,) int64, each label's pixels in ``where``.
+
+    Parameters
+    ----------
+    labels : ndarray (H, W) int32, 0..n; where : ndarray (H, W) bool; n : int
+    """
+    h, w = labels.shape
+    out = np.zeros(n + 1, np.int64)
+    for r in range(h):
+        for c in range(w):
+            if where[r, c]:
+                out[labels[r, c]] += 1
+    return out

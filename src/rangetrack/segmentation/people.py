@@ -177,7 +177,7 @@ class PeopleSegmenter:
         if (union & scene.valid).any():
             seg._person_z = float(np.median(scene.z[union & scene.valid]))
         if seg.background.learning:
-            seg._learn(scene.z, scene.thr, union, whole[scene.comps.labels])
+            seg._learn(scene.z, scene.thr, union, _kernels.lut_labels(scene.comps.labels, whole))
         seg.last_mask = union if union.any() else None
         return labels
 
@@ -311,13 +311,13 @@ class PeopleSegmenter:
         """The label image of the components' owners; the contested components split pixel by
         pixel to the nearest of the predicted bodies (``rays``: the pixels' rays, default the image's)."""
         lut = np.where(owner >= 0, owner + 1, 0).astype(np.uint8)
-        labels = lut[comps.labels]
+        labels = _kernels.lut_labels(comps.labels, lut)
         contested = np.flatnonzero(owner == -2)
         if not len(contested):
             return labels
         is_contested = np.zeros(comps.n + 1, bool)
         is_contested[contested] = True
-        rows, cols = np.nonzero(is_contested[comps.labels])
+        rows, cols = np.nonzero(_kernels.lut_labels(comps.labels, is_contested))
         rays = self.single._rays if rays is None else rays
         pts = (rays[rows, cols] * z[rows, cols, None]).astype(np.float64)
         bodies = [k for k, j in enumerate(predicted) if j is not None]
@@ -339,7 +339,9 @@ class PeopleSegmenter:
         margin = reach + cfg.fill_rounds + 2
         h, w = labels.shape
         out = labels.copy()
-        for k in np.unique(labels[labels > 0]):
+        # (the labels present, in order: OpenCV's histogram, a tenth of np.unique's time)
+        hist = cv2.calcHist([labels], [0], None, [256], [0, 256]).ravel()
+        for k in np.flatnonzero(hist[1:]) + 1:
             mine = labels == k
             x, y, bw, bh = cv2.boundingRect(mine.view(np.uint8))
             box = (slice(max(y - margin, 0), min(y + bh + margin, h)), slice(max(x - margin, 0), min(x + bw + margin, w)))

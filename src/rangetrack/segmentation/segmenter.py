@@ -270,7 +270,7 @@ class Segmenter:
                     return np.flatnonzero(chosen)
 
         if self.last_mask is not None:
-            overlap = np.bincount(comps.labels[self.last_mask], minlength=comps.n + 1).astype(np.float64)
+            overlap = _kernels.label_counts(comps.labels, self.last_mask, comps.n).astype(np.float64)
             # a piece continues the person only at the person's depth: where the person was, a
             # background revealed behind it (or seen through a gap between the limbs) overlaps
             # the last mask too
@@ -334,7 +334,7 @@ class Segmenter:
                     & (stats[:, CMIN] < c1)).any():  # fmt: skip
                 break
             labels = comps.labels[r0:r1, c0:c1]
-            ring = cv2.dilate(lut[labels].view(np.uint8), kernel).view(bool)
+            ring = cv2.dilate(_kernels.lut_labels(labels, lut).view(np.uint8), kernel).view(bool)
             touching = np.zeros(comps.n + 1, bool)
             touching[labels[ring]] = True
             new = touching & ~lut & ~too_big & at_depth
@@ -380,7 +380,7 @@ class Segmenter:
         )  # fmt: skip
         too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
         too_big[0] = True
-        moved = np.bincount(comps.labels[evidence], minlength=comps.n + 1) / np.maximum(comps.stats[:, 0], 1.0)
+        moved = _kernels.label_counts(comps.labels, evidence, comps.n) / np.maximum(comps.stats[:, 0], 1.0)
         return _FrameScene(z, valid, thr, candidate, weak, band, edge, comps, too_big, moved)
 
     # -- the frame -----------------------------------------------------------------------------
@@ -411,7 +411,7 @@ class Segmenter:
             chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, band, weak)
+            mask = self._clean(_kernels.lut_labels(comps.labels, lut), z, valid, edge, candidate, band, weak)
         else:
             mask = np.zeros(self.shape, bool)
 
@@ -419,7 +419,7 @@ class Segmenter:
             self._person_z = float(np.median(z[mask & valid]))
         if self.background.learning:
             whole = plausible(comps.stats, cfg.shape, self.floor is not None)
-            self._learn(z, thr, mask, whole[comps.labels])
+            self._learn(z, thr, mask, _kernels.lut_labels(comps.labels, whole))
         self.last_mask = mask if mask.any() else None
         return mask
 
