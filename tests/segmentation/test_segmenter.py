@@ -123,3 +123,45 @@ def test_segment_sequence_takes_background_frames_or_a_sequence():
     from_seq = segment_sequence(seq, background=ArraySequence(depth_mm=empty, intrinsics=scene.intrinsics))
     np.testing.assert_array_equal(from_array, from_seq)
     assert iou(from_array[0], ids == PERSON) >= 0.85
+
+
+@pytest.mark.parametrize("given_background", [False, True])
+def test_scene_kernel_is_the_numpy_steps_bit_for_bit(pole_scene, walking, given_background):
+    """:func:`_kernels.scene_pixels` (the fused per-pixel steps of ``Segmenter._analyse``) gives
+    exactly the NumPy steps' arrays (``Segmenter._scene_numpy``), frame after frame of a learnt
+    background (uncertain, then certain pixels), with the floor known and without one, on noisy
+    depth with dropouts and mixed pixels."""
+    from rangetrack.segmentation import _kernels
+
+    depth, _, _ = walking
+    background = pole_scene.render(rng=np.random.default_rng(5))[0][None] if given_background else None
+    rng = np.random.default_rng(3)
+    with_floor = Segmenter(pole_scene.intrinsics, depth.shape[1:], background)
+    no_floor = Segmenter(pole_scene.intrinsics, depth.shape[1:], background)
+    no_floor._update_floor = lambda z, valid: None  # (never a floor)
+    for t, frame in enumerate(depth):
+        frame = frame.copy()
+        # mixed pixels and speckle: random depths between the near and far surfaces, dropouts
+        pick = rng.random(frame.shape) < 0.02
+        frame[pick] = rng.integers(0, 6000, int(pick.sum()), dtype=np.uint16)
+        for seg in (with_floor, no_floor):
+            z = frame.astype(np.float32) * np.float32(1e-3)
+            valid = z > 0
+            z_k, valid_k, far_k = np.empty_like(z), np.empty_like(valid), np.empty_like(z)
+            assert _kernels.depth_to_metres(frame, z_k, valid_k, far_k) == valid.sum()
+            assert np.array_equal(z_k, z) and np.array_equal(valid_k, valid)
+            assert np.array_equal(far_k, np.where(valid, z, np.float32(1e3)))
+            scene = seg._analyse(frame)  # (the kernel's arrays; the floor fitted as it would be)
+            assert (seg.floor is not None) == (seg is with_floor)
+            want = seg._scene_numpy(z, valid)
+            got = (scene.thr, scene.candidate, None, scene.weak, scene.band, scene.edge, None)
+            for name, a, b in zip(("thr", "candidate", "evidence", "weak", "band", "edge", "input"), want, got):
+                if b is not None:
+                    assert a.dtype == b.dtype and np.array_equal(a, b), (t, seg is with_floor, name)
+            moved = np.bincount(scene.comps.labels[want[2]], minlength=scene.comps.n + 1)
+            assert np.array_equal(moved / np.maximum(scene.comps.stats[:, 0], 1.0), scene.moved)
+            assert np.array_equal(scene.comps.labels > 0, want[6]), t
+            assert want[1].any() and want[5].any() and (want[3].any() or seg is no_floor)
+            seg.frames_seen -= 1
+            seg(frame)  # (the background learns)
+    assert with_floor.background.certain.any()

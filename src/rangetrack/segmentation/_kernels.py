@@ -385,3 +385,77 @@ def label_counts(labels, where, n):
             if where[r, c]:
                 out[labels[r, c]] += 1
     return out
+
+
+@numba.njit(cache=True)
+def depth_to_metres(depth_mm, z_m, valid, z_or_far):
+    """``z_m = depth_mm * 1e-3`` (float32, as NumPy's ``depth.astype(float32) * float32(1e-3)``),
+    ``valid = z_m > 0`` and ``z_or_far = where(valid, z_m, 1e3)`` (the nearest-depth erosion's
+    input), in place; returns the number of valid pixels."""
+    h, w = depth_mm.shape
+    s = np.float32(1e-3)
+    far = np.float32(1e3)
+    n = 0
+    for r in range(h):
+        for c in range(w):
+            z = np.float32(depth_mm[r, c]) * s
+            ok = z > 0
+            z_m[r, c] = z
+            valid[r, c] = ok
+            z_or_far[r, c] = z if ok else far
+            n += ok
+    return n
+
+
+@numba.njit(cache=True)
+def scene_pixels(z_m, valid, z_near, z_far, bg_m, certain, extra_thr_m, base_m, per_m2, weak_factor, floor_known,
+                 per_z, growth, offset, remove_m, foot_min_m, edge_factor, jump_base_m, jump_per_m, jump_per_m2,
+                 thr, candidate, evidence, weak, band, edge, comp_in):
+    """The per-pixel steps of :meth:`rangetrack.segmentation.Segmenter._analyse` in one pass, in
+    place: bit for bit the NumPy of ``BackgroundModel.threshold_m``, ``candidates`` and
+    ``weak_candidates``, ``Segmenter._floor_band`` and the comparisons of ``_edge_pixels``
+    (every float scalar float32, as NumPy 2 computes a Python float with a float32 array;
+    ``Segmenter._scene_numpy`` is the reference, tested).
+
+    Parameters
+    ----------
+    z_m : ndarray (H, W) float32, metres, 0 = no measurement; valid : ndarray (H, W) bool
+    z_near, z_far : ndarray (H, W) float32, the 3x3 window's nearest measured and farthest depth
+    bg_m, certain, extra_thr_m : the background model's arrays (H, W)
+    base_m, per_m2, weak_factor : float32, the threshold's terms and the weak candidates' factor
+    floor_known : bool; per_z, growth : ndarray (H, W) float32 (``Segmenter._floor_arrays``;
+        not read without a floor); offset, remove_m, foot_min_m : float32
+    edge_factor, jump_base_m, jump_per_m, jump_per_m2 : float32, the mixed pixels' limit
+
+    Outputs (H, W): ``thr`` float32; ``candidate``, ``evidence``, ``weak``, ``band``, ``edge``
+    and ``comp_in`` (the candidates that are not mixed: the components' input) bool.
+    """
+    h, w = z_m.shape
+    for r in range(h):
+        for c in range(w):
+            z = z_m[r, c]
+            ok = valid[r, c]
+            b = bg_m[r, c]
+            known = b > 0
+            ref = b if known else z
+            t = max(base_m + per_m2 * ref * ref, extra_thr_m[r, c])
+            thr[r, c] = t
+            cert = certain[r, c]
+            in_front = ok & known & (z < b - t)
+            evidence[r, c] = in_front & cert
+            cand = (ok & ((not cert) | (not known))) | in_front
+            wk = ok & cert & known & (z < b - weak_factor * t) & (z >= b - t)
+            bd = False
+            if floor_known:
+                height = z * per_z[r, c] + offset
+                bd = height < remove_m + growth[r, c] * z * z
+                on_floor = bd & (height <= foot_min_m)
+                wk = ((cand & bd) | wk) & (not on_floor)
+                cand = cand & (not bd)
+            band[r, c] = bd
+            weak[r, c] = wk
+            candidate[r, c] = cand
+            lim = edge_factor * (jump_base_m + (jump_per_m + jump_per_m2 * z) * z)
+            eg = ok & (z - z_near[r, c] > lim) & (z_far[r, c] - z > lim)
+            edge[r, c] = eg
+            comp_in[r, c] = cand & (not eg)

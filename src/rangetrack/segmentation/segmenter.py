@@ -227,21 +227,43 @@ class Segmenter:
         if plane is not None:
             self.floor = plane
 
-    def _floor_band(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
+    def _floor_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(H, W) float32 each, for the current floor: every pixel's height above the floor per
+        metre of depth (less the offset), and the floor band's growth with depth squared."""
         cfg = self.config
         plane = self.floor
         if self._floor_cache is None or self._floor_cache[0] is not plane:
             normal = plane.normal.astype(np.float32)
             self._floor_cache = (
                 plane,
-                self._rays @ normal,  # height above the floor per metre of depth, less the offset
+                # height above the floor per metre of depth, less the offset
+                np.ascontiguousarray(self._rays @ normal),
                 # depth noise acts along the ray: only its component along the normal blurs the floor
-                cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ normal),
+                np.ascontiguousarray(cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ normal)),
             )
-        _, per_z, growth = self._floor_cache
-        height = z * per_z + np.float32(plane.offset)
-        return height < cfg.floor_remove_m + growth * z * z, height
+        return self._floor_cache[1], self._floor_cache[2]
+
+    def _floor_band(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
+        per_z, growth = self._floor_arrays()
+        height = z * per_z + np.float32(self.floor.offset)
+        return height < self.config.floor_remove_m + growth * z * z, height
+
+    def _scene_numpy(self, z: np.ndarray, valid: np.ndarray) -> tuple:
+        """The NumPy reference of :func:`._kernels.scene_pixels` (after the floor's update):
+        (thr, candidate, evidence, weak, band, edge, the components' input), (H, W) each."""
+        cfg = self.config
+        thr = self.background.threshold_m(z)
+        candidate, evidence = self.background.candidates(z, thr)
+        weak = self.background.weak_candidates(z, thr, cfg.weak_fg_factor)
+        band = np.zeros(self.shape, bool)
+        if self.floor is not None:
+            band, height = self._floor_band(z)
+            on_floor = band & (height <= cfg.foot_min_m)
+            weak = ((candidate & band) | weak) & ~on_floor
+            candidate &= ~band
+        edge = self._edge_pixels(z, valid)
+        return thr, candidate, evidence, weak, band, edge, candidate & ~edge
 
     def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
         """Indices of the components that make up the person (possibly empty).
@@ -347,35 +369,43 @@ class Segmenter:
     def _analyse(self, depth_mm: np.ndarray) -> "_FrameScene | None":
         """The frame's candidates and depth components, before any person is chosen (None: too
         few measured pixels); updates the floor."""
-        depth = _check_depth(depth_mm, self.shape)
+        depth = np.ascontiguousarray(_check_depth(depth_mm, self.shape))
         cfg = self.config
         self.frames_seen += 1
-        z = depth.astype(np.float32) * np.float32(1e-3)
-        valid = z > 0
-        if valid.sum() < max(cfg.min_valid_fraction * z.size, 10):
+        z = np.empty(self.shape, np.float32)
+        valid = np.empty(self.shape, bool)
+        z_or_far = np.empty(self.shape, np.float32)
+        n_valid = _kernels.depth_to_metres(depth, z, valid, z_or_far)
+        if n_valid < max(cfg.min_valid_fraction * z.size, 10):
             return None
 
         if self.floor is None or (self.frames_seen - 1) % cfg.floor_refit_frames == 0:
             self._update_floor(z, valid)
 
-        thr = self.background.threshold_m(z)
-        candidate, evidence = self.background.candidates(z, thr)
-        # pixels that may join the mask where they continue it: the floor band above foot
-        # height, and pixels somewhat in front of a certain background (hysteresis)
-        weak = self.background.weak_candidates(z, thr, cfg.weak_fg_factor)
-        band = np.zeros(self.shape, bool)
+        # the background's threshold and candidates, the floor band and the mixed pixels: one
+        # pass of a kernel after OpenCV's 3x3 minimum and maximum, bit for bit the NumPy steps
+        # of _scene_numpy (tested), a sixth of their time
+        bg = self.background
+        f32 = np.float32
         if self.floor is not None:
-            band, height = self._floor_band(z)
-            on_floor = band & (height <= cfg.foot_min_m)
-            weak = ((candidate & band) | weak) & ~on_floor
-            candidate &= ~band
+            per_z, growth = self._floor_arrays()
+            offset = f32(self.floor.offset)
             up, up_offset = self.floor.normal, self.floor.offset
         else:
+            per_z = growth = np.zeros((1, 1), np.float32)
+            offset = f32(0.0)
             up, up_offset = np.array([0.0, -1.0, 0.0]), 0.0
-
-        edge = self._edge_pixels(z, valid)
+        z_near = cv2.erode(z_or_far, _SQUARE3)
+        z_far = cv2.dilate(z, _SQUARE3)
+        thr = np.empty(self.shape, np.float32)
+        candidate, evidence, weak, band, edge, comp_in = (np.empty(self.shape, bool) for _ in range(6))
+        _kernels.scene_pixels(z, valid, z_near, z_far, bg.bg_m, bg.certain, bg.extra_thr_m, f32(bg.base_m),
+                              f32(bg.per_m2), f32(cfg.weak_fg_factor), self.floor is not None, per_z, growth, offset,
+                              f32(cfg.floor_remove_m), f32(cfg.foot_min_m), f32(cfg.edge_factor),
+                              f32(cfg.jump_base_m), f32(cfg.jump_per_m), f32(cfg.jump_per_m2),
+                              thr, candidate, evidence, weak, band, edge, comp_in)
         comps = label_components(
-            candidate & ~edge, z, self._rays, up, up_offset, self._area_per_z2,
+            comp_in, z, self._rays, up, up_offset, self._area_per_z2,
             jump_base_m=cfg.jump_base_m, jump_per_m=cfg.jump_per_m, jump_per_m2=cfg.jump_per_m2,
         )  # fmt: skip
         too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
