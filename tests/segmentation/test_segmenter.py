@@ -165,3 +165,36 @@ def test_scene_kernel_is_the_numpy_steps_bit_for_bit(pole_scene, walking, given_
             seg.frames_seen -= 1
             seg(frame)  # (the background learns)
     assert with_floor.background.certain.any()
+
+
+@pytest.mark.parametrize("ratio, weight, rounds", [(1.0, 0.25, 1), (1.3, 0.25, 2), (0.7, 0.4, 1), (1.0, 0.1, 0)])
+def test_fill_kernel_is_the_numpy_vote_bit_for_bit(pole_scene, ratio, weight, rounds):
+    """:func:`_kernels.fill_undecided` (the undecided pixels' 3x3 vote of ``Segmenter._clean``)
+    gives exactly the NumPy and OpenCV vote (``Segmenter._fill_numpy``: ``cv2.boxFilter``'s
+    border), on whole images, crops (views) and images one pixel wide or high."""
+    from dataclasses import replace
+
+    from rangetrack.segmentation import SegmenterConfig, _kernels
+
+    seg = Segmenter(pole_scene.intrinsics, (120, 160),
+                    config=replace(SegmenterConfig(), fill_ratio=ratio, fill_open_weight=weight, fill_rounds=rounds))
+    rng = np.random.default_rng(int(ratio * 10 + rounds))
+    won = 0
+    for shape in ((120, 160), (1, 9), (9, 1), (2, 2), (37, 23)):
+        for p_mask in (0.1, 0.5):
+            blobs = cv2.dilate((rng.random(shape) < p_mask * 0.1).astype(np.uint8), np.ones((5, 5), np.uint8))
+            mask = blobs.astype(bool) & (rng.random(shape) < 0.9)
+            valid = rng.random(shape) < 0.7
+            edge = valid & (rng.random(shape) < 0.3)
+            floor = rng.random(shape) < 0.2
+            want = seg._fill_numpy(mask, valid, edge, floor)
+            got = _kernels.fill_undecided(mask, valid, edge, floor, np.float32(ratio), np.float32(weight), rounds)
+            assert got.dtype == bool and np.array_equal(got, want), (shape, p_mask)
+            won += int((got & ~mask).sum())
+            if shape[0] > 4 and shape[1] > 4:
+                box = (slice(1, shape[0] - 2), slice(2, shape[1] - 1))
+                want = seg._fill_numpy(mask[box], valid[box], edge[box], floor[box])
+                got = _kernels.fill_undecided(mask[box], valid[box], edge[box], floor[box], np.float32(ratio),
+                                              np.float32(weight), rounds)
+                assert np.array_equal(got, want), (shape, "crop")
+    assert (won > 0) == (rounds > 0)  # (the vote gives pixels to the mask)

@@ -459,3 +459,63 @@ def scene_pixels(z_m, valid, z_near, z_far, bg_m, certain, extra_thr_m, base_m, 
             eg = ok & (z - z_near[r, c] > lim) & (z_far[r, c] - z > lim)
             edge[r, c] = eg
             comp_in[r, c] = cand & (not eg)
+
+
+@numba.njit(cache=True)
+def _reflect101(i, n):
+    """OpenCV's ``BORDER_REFLECT_101`` index (``gfedcb|abcdefgh|gfedcba``)."""
+    if n == 1:
+        return 0
+    if i < 0:
+        return -i
+    if i >= n:
+        return 2 * n - 2 - i
+    return i
+
+
+@numba.njit(cache=True)
+def fill_undecided(mask, valid, edge, floor, fill_ratio, open_weight, rounds):
+    """The undecided pixels' vote of :meth:`rangetrack.segmentation.Segmenter._clean`, bit for bit
+    its NumPy and OpenCV (``_fill_numpy``, tested): a pixel that is not decided (unmeasured, or
+    mixed off the floor band and off the mask) joins ``mask`` when the mask's pixels of its 3x3
+    window (``BORDER_REFLECT_101``, as ``cv2.boxFilter``) exceed ``fill_ratio`` times the other
+    decided ones plus ``open_weight`` times the undecided ones; ``rounds`` times.
+
+    Parameters
+    ----------
+    mask, valid, edge, floor : ndarray (h, w) bool; fill_ratio, open_weight : float32; rounds : int
+
+    Returns
+    -------
+    ndarray (h, w) bool, the mask with the undecided pixels it won
+    """
+    h, w = mask.shape
+    decided = np.empty((h, w), np.bool_)
+    other = np.empty((h, w), np.bool_)
+    m = mask.copy()
+    for r in range(h):
+        for c in range(w):
+            d = valid[r, c] and not (edge[r, c] and not m[r, c] and not floor[r, c])
+            decided[r, c] = d
+            other[r, c] = d and not m[r, c]
+    for _ in range(rounds):
+        out = m.copy()
+        for r in range(h):
+            for c in range(w):
+                if decided[r, c] or m[r, c]:
+                    continue
+                person = 0
+                rest = 0
+                open_ = 0
+                for dr in range(-1, 2):
+                    rr = _reflect101(r + dr, h)
+                    for dc in range(-1, 2):
+                        cc = _reflect101(c + dc, w)
+                        person += m[rr, cc]
+                        rest += other[rr, cc]
+                        open_ += not decided[rr, cc] and not m[rr, cc]
+                votes = np.float32(rest) + open_weight * np.float32(open_)
+                if np.float32(person) > fill_ratio * votes:
+                    out[r, c] = True
+        m = out
+    return m

@@ -516,7 +516,15 @@ class Segmenter:
         if cfg.foot_reach_m > 0:
             _kernels.grow_region(m, weak, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
         # the floor band is decided (floor) even where it is mixed: a floor seen at a grazing
-        # angle steps in depth from row to row
+        # angle steps in depth from row to row; the vote of the undecided pixels in one kernel,
+        # bit for bit _fill_numpy's (tested)
+        return _kernels.fill_undecided(m, valid, edge, floor, np.float32(cfg.fill_ratio),
+                                       np.float32(cfg.fill_open_weight), cfg.fill_rounds)
+
+    def _fill_numpy(self, m: np.ndarray, valid: np.ndarray, edge: np.ndarray, floor: np.ndarray) -> np.ndarray:
+        """The NumPy and OpenCV reference of :func:`._kernels.fill_undecided` (the last step of
+        :meth:`_clean`)."""
+        cfg = self.config
         decided = valid & ~(edge & ~m & ~floor)
         other = (decided & ~m).astype(np.float32)
         for _ in range(cfg.fill_rounds):
