@@ -111,15 +111,11 @@ def test_background_update_cases():
     assert not certain[0, 3]
 
 
-def test_lut_labels_and_label_counts_are_numpys():
+def test_lut_labels_is_numpys_gather():
     rng = np.random.default_rng(4)
     labels = rng.integers(0, 9, (30, 40)).astype(np.int32)
-    where = rng.random(labels.shape) < 0.4
     for lut in (rng.integers(0, 4, 9).astype(np.uint8), rng.random(9) < 0.5):
         got = _kernels.lut_labels(labels, lut)
         assert got.dtype == lut.dtype and np.array_equal(got, lut[labels])
         crop = labels[3:20, 5:31]  # (a view, not contiguous)
         assert np.array_equal(_kernels.lut_labels(crop, lut), lut[crop])
-    got = _kernels.label_counts(labels, where, 9)
-    assert got.dtype == np.int64 and np.array_equal(got, np.bincount(labels[where], minlength=10))
-    assert np.array_equal(_kernels.label_counts(labels, where, 12), np.bincount(labels[where], minlength=13))

@@ -56,12 +56,17 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2)
     n : int
     """
     h, w = candidate.shape
-    parent = np.arange(h * w).astype(np.int32)
+    # (only the candidates' entries are ever read: each set when its pixel is reached, before
+    # any union with it, its neighbours above and to the left being reached earlier)
+    parent = np.empty(h * w, np.int32)
+    root_label = np.empty(h * w, np.int32)
     for r in range(h):
         for c in range(w):
             if not candidate[r, c]:
                 continue
             i = r * w + c
+            parent[i] = i
+            root_label[i] = 0
             z = z_m[r, c]
             if c > 0 and candidate[r, c - 1]:
                 zq = z_m[r, c - 1]
@@ -74,7 +79,6 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2)
                 if abs(z - zq) < jump_base_m + (jump_per_m + jump_per_m2 * zm) * zm:
                     _union(parent, i, i - w)
     labels = np.zeros((h, w), np.int32)
-    root_label = np.zeros(h * w, np.int32)
     n = 0
     for r in range(h):
         for c in range(w):
@@ -356,7 +360,7 @@ def nearest_body(points, a, b, radii):
 
 @numba.njit(cache=True)
 def lut_labels(labels, lut):
-    """``lut[labels]`` (NumPy's gather, a third of its time): (H, W) of ``lut``'s dtype.
+    """``lut[labels]`` (a third of NumPy's gather's time): (H, W) of ``lut``'s dtype.
 
     Parameters
     ----------
@@ -367,23 +371,6 @@ def lut_labels(labels, lut):
     for r in range(h):
         for c in range(w):
             out[r, c] = lut[labels[r, c]]
-    return out
-
-
-@numba.njit(cache=True)
-def label_counts(labels, where, n):
-    """``np.bincount(labels[where], minlength=n + 1)``: (n + 1,) int64, each label's pixels in ``where``.
-
-    Parameters
-    ----------
-    labels : ndarray (H, W) int32, 0..n; where : ndarray (H, W) bool; n : int
-    """
-    h, w = labels.shape
-    out = np.zeros(n + 1, np.int64)
-    for r in range(h):
-        for c in range(w):
-            if where[r, c]:
-                out[labels[r, c]] += 1
     return out
 
 

@@ -339,9 +339,7 @@ class PeopleSegmenter:
         margin = reach + cfg.fill_rounds + 2
         h, w = labels.shape
         out = labels.copy()
-        # (the labels present, in order: OpenCV's histogram, a tenth of np.unique's time)
-        hist = cv2.calcHist([labels], [0], None, [256], [0, 256]).ravel()
-        for k in np.flatnonzero(hist[1:]) + 1:
+        for k in np.unique(labels[labels > 0]):
             mine = labels == k
             x, y, bw, bh = cv2.boundingRect(mine.view(np.uint8))
             box = (slice(max(y - margin, 0), min(y + bh + margin, h)), slice(max(x - margin, 0), min(x + bw + margin, w)))

@@ -292,7 +292,7 @@ class Segmenter:
                     return np.flatnonzero(chosen)
 
         if self.last_mask is not None:
-            overlap = _kernels.label_counts(comps.labels, self.last_mask, comps.n).astype(np.float64)
+            overlap = np.bincount(comps.labels[self.last_mask], minlength=comps.n + 1).astype(np.float64)
             # a piece continues the person only at the person's depth: where the person was, a
             # background revealed behind it (or seen through a gap between the limbs) overlaps
             # the last mask too
@@ -410,7 +410,7 @@ class Segmenter:
         )  # fmt: skip
         too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
         too_big[0] = True
-        moved = _kernels.label_counts(comps.labels, evidence, comps.n) / np.maximum(comps.stats[:, 0], 1.0)
+        moved = np.bincount(comps.labels[evidence], minlength=comps.n + 1) / np.maximum(comps.stats[:, 0], 1.0)
         return _FrameScene(z, valid, thr, candidate, weak, band, edge, comps, too_big, moved)
 
     # -- the frame -----------------------------------------------------------------------------

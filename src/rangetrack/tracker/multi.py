@@ -14,7 +14,6 @@ from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
 from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
 from ..segmentation.people import PeopleSegmenter
-from ._multi_kernels import masked_median_mm, occluder_pixels
 from .config import TrackerConfig
 from .identity import (BodySignature, IdentityConfig, MotionModel, best_match, silhouette_height_m,
                        silhouette_width_m)
@@ -358,10 +357,10 @@ class MultiTracker:
         measured."""
         if p.confirmed and not acquired and p.seen % SIGNATURE_EVERY:
             return
+        d = depth_mm[mask]
+        d = d[d > 0]
         # the measured depth, not the pose's: a poor fit must not change the person's height
-        # (np.median of the measured depths under the mask, by a kernel: one pass, no sort)
-        d_mm = masked_median_mm(depth_mm, mask)
-        height = silhouette_height_m(mask, d_mm * 1e-3, self.intrinsics.fy) if d_mm == d_mm else float("nan")
+        height = silhouette_height_m(mask, float(np.median(d)) * 1e-3, self.intrinsics.fy) if len(d) else float("nan")
         if acquired:
             p.acquired_height = height
         if not np.isfinite(height):
@@ -535,8 +534,9 @@ class MultiTracker:
         last = p.motion.last_joints
         if last is not None and np.isfinite(last[:, 2]).all():
             return float(last[:, 2].mean()) * 1000.0
-        d_mm = masked_median_mm(depth_mm, labels == k + 1)
-        return d_mm if d_mm == d_mm else 0.0
+        d = depth_mm[labels == k + 1]
+        d = d[d > 0]
+        return float(np.median(d)) if len(d) else 0.0
 
     @staticmethod
     def _occluder(labels: np.ndarray, k: int, depth_mm: np.ndarray, z_mm: float) -> np.ndarray:
@@ -545,8 +545,8 @@ class MultiTracker:
         top = int(np.ceil(limit)) - 1
         if top < 1:
             return np.zeros(labels.shape, bool)
-        # (one pass of a kernel: the depth's range and the other people's labels)
-        return occluder_pixels(depth_mm, np.ascontiguousarray(labels, np.uint8), k + 1, min(top, 65535))
+        near = cv2.inRange(depth_mm, 1, min(top, 65535)).view(bool)  # (one pass, a fifth of NumPy's two)
+        return near & (labels != 0) & (labels != k + 1)
 
     def _new_person(self, mask: np.ndarray, depth_mm: np.ndarray, hidden: list) -> _Person:
         """A person the segmentation found without a prediction: a hidden one reappearing (near its
