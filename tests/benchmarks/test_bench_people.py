@@ -50,3 +50,15 @@ def test_only_and_empty(tiny_set, tmp_path):
 def test_without_the_multi_person_tracker_it_says_so(tiny_set):
     proc = subprocess.run([sys.executable, str(SCRIPT), str(tiny_set)], capture_output=True, text=True)
     assert proc.returncode == 0 and "rangetrack.tracker.multi.track_people not found" in proc.stdout
+
+
+def test_stages_by_cpu_time(tiny_set):
+    """``--stages --cpu``: the multi-person tracker's stages timed by the process's CPU time."""
+    proc = subprocess.run([sys.executable, str(SCRIPT), str(tiny_set), "--segment", "--no-alone", "--stages", "--cpu",
+                           "--only", "crossing"], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout
+    assert "ms a frame over 6 frames (CPU time" in out
+    stages = {line.split()[0]: float(line.split()[-1]) for line in out.splitlines()
+              if line.startswith("  ") and line.split()[-1].replace(".", "", 1).isdigit()}
+    assert stages["frame"] > 0 and stages["segmentation"] > 0 and stages["frame"] >= stages["segmentation"]
