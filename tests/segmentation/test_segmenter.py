@@ -123,3 +123,78 @@ def test_segment_sequence_takes_background_frames_or_a_sequence():
     from_seq = segment_sequence(seq, background=ArraySequence(depth_mm=empty, intrinsics=scene.intrinsics))
     np.testing.assert_array_equal(from_array, from_seq)
     assert iou(from_array[0], ids == PERSON) >= 0.85
+
+
+@pytest.mark.parametrize("given_background", [False, True])
+def test_scene_kernel_is_the_numpy_steps_bit_for_bit(pole_scene, walking, given_background):
+    """:func:`_kernels.scene_pixels` (the fused per-pixel steps of ``Segmenter._analyse``) gives
+    exactly the NumPy steps' arrays (``Segmenter._scene_numpy``), frame after frame of a learnt
+    background (uncertain, then certain pixels), with the floor known and without one, on noisy
+    depth with dropouts and mixed pixels."""
+    from rangetrack.segmentation import _kernels
+
+    depth, _, _ = walking
+    background = pole_scene.render(rng=np.random.default_rng(5))[0][None] if given_background else None
+    rng = np.random.default_rng(3)
+    with_floor = Segmenter(pole_scene.intrinsics, depth.shape[1:], background)
+    no_floor = Segmenter(pole_scene.intrinsics, depth.shape[1:], background)
+    no_floor._update_floor = lambda z, valid: None  # (never a floor)
+    for t, frame in enumerate(depth):
+        frame = frame.copy()
+        # mixed pixels and speckle: random depths between the near and far surfaces, dropouts
+        pick = rng.random(frame.shape) < 0.02
+        frame[pick] = rng.integers(0, 6000, int(pick.sum()), dtype=np.uint16)
+        for seg in (with_floor, no_floor):
+            z = frame.astype(np.float32) * np.float32(1e-3)
+            valid = z > 0
+            z_k, valid_k, far_k = np.empty_like(z), np.empty_like(valid), np.empty_like(z)
+            assert _kernels.depth_to_metres(frame, z_k, valid_k, far_k) == valid.sum()
+            assert np.array_equal(z_k, z) and np.array_equal(valid_k, valid)
+            assert np.array_equal(far_k, np.where(valid, z, np.float32(1e3)))
+            scene = seg._analyse(frame)  # (the kernel's arrays; the floor fitted as it would be)
+            assert (seg.floor is not None) == (seg is with_floor)
+            want = seg._scene_numpy(z, valid)
+            got = (scene.thr, scene.candidate, None, scene.weak, scene.band, scene.edge, None)
+            for name, a, b in zip(("thr", "candidate", "evidence", "weak", "band", "edge", "input"), want, got):
+                if b is not None:
+                    assert a.dtype == b.dtype and np.array_equal(a, b), (t, seg is with_floor, name)
+            moved = np.bincount(scene.comps.labels[want[2]], minlength=scene.comps.n + 1)
+            assert np.array_equal(moved / np.maximum(scene.comps.stats[:, 0], 1.0), scene.moved)
+            assert np.array_equal(scene.comps.labels > 0, want[6]), t
+            assert want[1].any() and want[5].any() and (want[3].any() or seg is no_floor)
+            seg.frames_seen -= 1
+            seg(frame)  # (the background learns)
+    assert with_floor.background.certain.any()
+
+
+@pytest.mark.parametrize("ratio, weight, rounds", [(1.0, 0.25, 1), (1.3, 0.25, 2), (0.7, 0.4, 1), (1.0, 0.1, 0)])
+def test_fill_kernel_is_the_numpy_vote_bit_for_bit(pole_scene, ratio, weight, rounds):
+    """:func:`_kernels.fill_undecided` (the undecided pixels' 3x3 vote of ``Segmenter._clean``)
+    gives exactly the NumPy and OpenCV vote (``Segmenter._fill_numpy``: ``cv2.boxFilter``'s
+    border), on whole images, crops (views) and images one pixel wide or high."""
+    from dataclasses import replace
+
+    from rangetrack.segmentation import SegmenterConfig, _kernels
+
+    seg = Segmenter(pole_scene.intrinsics, (120, 160),
+                    config=replace(SegmenterConfig(), fill_ratio=ratio, fill_open_weight=weight, fill_rounds=rounds))
+    rng = np.random.default_rng(int(ratio * 10 + rounds))
+    won = 0
+    for shape in ((120, 160), (1, 9), (9, 1), (2, 2), (37, 23)):
+        for p_mask in (0.1, 0.5):
+            blobs = cv2.dilate((rng.random(shape) < p_mask * 0.1).astype(np.uint8), np.ones((5, 5), np.uint8))
+            mask = blobs.astype(bool) & (rng.random(shape) < 0.9)
+            valid = rng.random(shape) < 0.7
+            edge = valid & (rng.random(shape) < 0.3)
+            floor = rng.random(shape) < 0.2
+            want = seg._fill_numpy(mask, valid, edge, floor)
+            got = _kernels.fill_undecided(mask, valid, edge, floor, np.float32(ratio), np.float32(weight), rounds)
+            assert got.dtype == bool and np.array_equal(got, want), (shape, p_mask)
+            won += int((got & ~mask).sum())
+            if shape[0] > 4 and shape[1] > 4:
+                box = (slice(1, shape[0] - 2), slice(2, shape[1] - 1))
+                want = seg._fill_numpy(mask[box], valid[box], edge[box], floor[box])
+                got = _kernels.fill_undecided(mask[box], valid[box], edge[box], floor[box], np.float32(ratio),
+                                              np.float32(weight), rounds)
+                assert np.array_equal(got, want), (shape, "crop")
+    assert (won > 0) == (rounds > 0)  # (the vote gives pixels to the mask)

@@ -56,12 +56,17 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2)
     n : int
     """
     h, w = candidate.shape
-    parent = np.arange(h * w).astype(np.int32)
+    # (only the candidates' entries are ever read: each set when its pixel is reached, before
+    # any union with it, its neighbours above and to the left being reached earlier)
+    parent = np.empty(h * w, np.int32)
+    root_label = np.empty(h * w, np.int32)
     for r in range(h):
         for c in range(w):
             if not candidate[r, c]:
                 continue
             i = r * w + c
+            parent[i] = i
+            root_label[i] = 0
             z = z_m[r, c]
             if c > 0 and candidate[r, c - 1]:
                 zq = z_m[r, c - 1]
@@ -74,7 +79,6 @@ def label_depth_components(candidate, z_m, jump_base_m, jump_per_m, jump_per_m2)
                 if abs(z - zq) < jump_base_m + (jump_per_m + jump_per_m2 * zm) * zm:
                     _union(parent, i, i - w)
     labels = np.zeros((h, w), np.int32)
-    root_label = np.zeros(h * w, np.int32)
     n = 0
     for r in range(h):
         for c in range(w):
@@ -352,3 +356,153 @@ def nearest_body(points, a, b, radii):
                     best = d
                     out[i] = k
     return out
+
+
+@numba.njit(cache=True)
+def lut_labels(labels, lut):
+    """``lut[labels]`` (a third of NumPy's gather's time): (H, W) of ``lut``'s dtype.
+
+    Parameters
+    ----------
+    labels : ndarray (H, W) int32, component labels 0..n; lut : ndarray (n + 1,)
+    """
+    h, w = labels.shape
+    out = np.empty((h, w), lut.dtype)
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = lut[labels[r, c]]
+    return out
+
+
+@numba.njit(cache=True)
+def depth_to_metres(depth_mm, z_m, valid, z_or_far):
+    """``z_m = depth_mm * 1e-3`` (float32, as NumPy's ``depth.astype(float32) * float32(1e-3)``),
+    ``valid = z_m > 0`` and ``z_or_far = where(valid, z_m, 1e3)`` (the nearest-depth erosion's
+    input), in place; returns the number of valid pixels."""
+    h, w = depth_mm.shape
+    s = np.float32(1e-3)
+    far = np.float32(1e3)
+    n = 0
+    for r in range(h):
+        for c in range(w):
+            z = np.float32(depth_mm[r, c]) * s
+            ok = z > 0
+            z_m[r, c] = z
+            valid[r, c] = ok
+            z_or_far[r, c] = z if ok else far
+            n += ok
+    return n
+
+
+@numba.njit(cache=True)
+def scene_pixels(z_m, valid, z_near, z_far, bg_m, certain, extra_thr_m, base_m, per_m2, weak_factor, floor_known,
+                 per_z, growth, offset, remove_m, foot_min_m, edge_factor, jump_base_m, jump_per_m, jump_per_m2,
+                 thr, candidate, evidence, weak, band, edge, comp_in):
+    """The per-pixel steps of :meth:`rangetrack.segmentation.Segmenter._analyse` in one pass, in
+    place: bit for bit the NumPy of ``BackgroundModel.threshold_m``, ``candidates`` and
+    ``weak_candidates``, ``Segmenter._floor_band`` and the comparisons of ``_edge_pixels``
+    (every float scalar float32, as NumPy 2 computes a Python float with a float32 array;
+    ``Segmenter._scene_numpy`` is the reference, tested).
+
+    Parameters
+    ----------
+    z_m : ndarray (H, W) float32, metres, 0 = no measurement; valid : ndarray (H, W) bool
+    z_near, z_far : ndarray (H, W) float32, the 3x3 window's nearest measured and farthest depth
+    bg_m, certain, extra_thr_m : the background model's arrays (H, W)
+    base_m, per_m2, weak_factor : float32, the threshold's terms and the weak candidates' factor
+    floor_known : bool; per_z, growth : ndarray (H, W) float32 (``Segmenter._floor_arrays``;
+        not read without a floor); offset, remove_m, foot_min_m : float32
+    edge_factor, jump_base_m, jump_per_m, jump_per_m2 : float32, the mixed pixels' limit
+
+    Outputs (H, W): ``thr`` float32; ``candidate``, ``evidence``, ``weak``, ``band``, ``edge``
+    and ``comp_in`` (the candidates that are not mixed: the components' input) bool.
+    """
+    h, w = z_m.shape
+    for r in range(h):
+        for c in range(w):
+            z = z_m[r, c]
+            ok = valid[r, c]
+            b = bg_m[r, c]
+            known = b > 0
+            ref = b if known else z
+            t = max(base_m + per_m2 * ref * ref, extra_thr_m[r, c])
+            thr[r, c] = t
+            cert = certain[r, c]
+            in_front = ok & known & (z < b - t)
+            evidence[r, c] = in_front & cert
+            cand = (ok & ((not cert) | (not known))) | in_front
+            wk = ok & cert & known & (z < b - weak_factor * t) & (z >= b - t)
+            bd = False
+            if floor_known:
+                height = z * per_z[r, c] + offset
+                bd = height < remove_m + growth[r, c] * z * z
+                on_floor = bd & (height <= foot_min_m)
+                wk = ((cand & bd) | wk) & (not on_floor)
+                cand = cand & (not bd)
+            band[r, c] = bd
+            weak[r, c] = wk
+            candidate[r, c] = cand
+            lim = edge_factor * (jump_base_m + (jump_per_m + jump_per_m2 * z) * z)
+            eg = ok & (z - z_near[r, c] > lim) & (z_far[r, c] - z > lim)
+            edge[r, c] = eg
+            comp_in[r, c] = cand & (not eg)
+
+
+@numba.njit(cache=True)
+def _reflect101(i, n):
+    """OpenCV's ``BORDER_REFLECT_101`` index (``gfedcb|abcdefgh|gfedcba``)."""
+    if n == 1:
+        return 0
+    if i < 0:
+        return -i
+    if i >= n:
+        return 2 * n - 2 - i
+    return i
+
+
+@numba.njit(cache=True)
+def fill_undecided(mask, valid, edge, floor, fill_ratio, open_weight, rounds):
+    """The undecided pixels' vote of :meth:`rangetrack.segmentation.Segmenter._clean`, bit for bit
+    its NumPy and OpenCV (``_fill_numpy``, tested): a pixel that is not decided (unmeasured, or
+    mixed off the floor band and off the mask) joins ``mask`` when the mask's pixels of its 3x3
+    window (``BORDER_REFLECT_101``, as ``cv2.boxFilter``) exceed ``fill_ratio`` times the other
+    decided ones plus ``open_weight`` times the undecided ones; ``rounds`` times.
+
+    Parameters
+    ----------
+    mask, valid, edge, floor : ndarray (h, w) bool; fill_ratio, open_weight : float32; rounds : int
+
+    Returns
+    -------
+    ndarray (h, w) bool, the mask with the undecided pixels it won
+    """
+    h, w = mask.shape
+    decided = np.empty((h, w), np.bool_)
+    other = np.empty((h, w), np.bool_)
+    m = mask.copy()
+    for r in range(h):
+        for c in range(w):
+            d = valid[r, c] and not (edge[r, c] and not m[r, c] and not floor[r, c])
+            decided[r, c] = d
+            other[r, c] = d and not m[r, c]
+    for _ in range(rounds):
+        out = m.copy()
+        for r in range(h):
+            for c in range(w):
+                if decided[r, c] or m[r, c]:
+                    continue
+                person = 0
+                rest = 0
+                open_ = 0
+                for dr in range(-1, 2):
+                    rr = _reflect101(r + dr, h)
+                    for dc in range(-1, 2):
+                        cc = _reflect101(c + dc, w)
+                        person += m[rr, cc]
+                        rest += other[rr, cc]
+                        open_ += not decided[rr, cc] and not m[rr, cc]
+                votes = np.float32(rest) + open_weight * np.float32(open_)
+                if np.float32(person) > fill_ratio * votes:
+                    out[r, c] = True
+        m = out
+    return m

@@ -177,7 +177,7 @@ class PeopleSegmenter:
         if (union & scene.valid).any():
             seg._person_z = float(np.median(scene.z[union & scene.valid]))
         if seg.background.learning:
-            seg._learn(scene.z, scene.thr, union, whole[scene.comps.labels])
+            seg._learn(scene.z, scene.thr, union, _kernels.lut_labels(scene.comps.labels, whole))
         seg.last_mask = union if union.any() else None
         return labels
 
@@ -311,13 +311,13 @@ class PeopleSegmenter:
         """The label image of the components' owners; the contested components split pixel by
         pixel to the nearest of the predicted bodies (``rays``: the pixels' rays, default the image's)."""
         lut = np.where(owner >= 0, owner + 1, 0).astype(np.uint8)
-        labels = lut[comps.labels]
+        labels = _kernels.lut_labels(comps.labels, lut)
         contested = np.flatnonzero(owner == -2)
         if not len(contested):
             return labels
         is_contested = np.zeros(comps.n + 1, bool)
         is_contested[contested] = True
-        rows, cols = np.nonzero(is_contested[comps.labels])
+        rows, cols = np.nonzero(_kernels.lut_labels(comps.labels, is_contested))
         rays = self.single._rays if rays is None else rays
         pts = (rays[rows, cols] * z[rows, cols, None]).astype(np.float64)
         bodies = [k for k, j in enumerate(predicted) if j is not None]

@@ -227,21 +227,43 @@ class Segmenter:
         if plane is not None:
             self.floor = plane
 
-    def _floor_band(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
+    def _floor_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(H, W) float32 each, for the current floor: every pixel's height above the floor per
+        metre of depth (less the offset), and the floor band's growth with depth squared."""
         cfg = self.config
         plane = self.floor
         if self._floor_cache is None or self._floor_cache[0] is not plane:
             normal = plane.normal.astype(np.float32)
             self._floor_cache = (
                 plane,
-                self._rays @ normal,  # height above the floor per metre of depth, less the offset
+                # height above the floor per metre of depth, less the offset
+                np.ascontiguousarray(self._rays @ normal),
                 # depth noise acts along the ray: only its component along the normal blurs the floor
-                cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ normal),
+                np.ascontiguousarray(cfg.floor_remove_per_m2 * np.abs(self._ray_unit @ normal)),
             )
-        _, per_z, growth = self._floor_cache
-        height = z * per_z + np.float32(plane.offset)
-        return height < cfg.floor_remove_m + growth * z * z, height
+        return self._floor_cache[1], self._floor_cache[2]
+
+    def _floor_band(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels on (or below) the floor, (H, W) bool, and every pixel's height above it (metres)."""
+        per_z, growth = self._floor_arrays()
+        height = z * per_z + np.float32(self.floor.offset)
+        return height < self.config.floor_remove_m + growth * z * z, height
+
+    def _scene_numpy(self, z: np.ndarray, valid: np.ndarray) -> tuple:
+        """The NumPy reference of :func:`._kernels.scene_pixels` (after the floor's update):
+        (thr, candidate, evidence, weak, band, edge, the components' input), (H, W) each."""
+        cfg = self.config
+        thr = self.background.threshold_m(z)
+        candidate, evidence = self.background.candidates(z, thr)
+        weak = self.background.weak_candidates(z, thr, cfg.weak_fg_factor)
+        band = np.zeros(self.shape, bool)
+        if self.floor is not None:
+            band, height = self._floor_band(z)
+            on_floor = band & (height <= cfg.foot_min_m)
+            weak = ((candidate & band) | weak) & ~on_floor
+            candidate &= ~band
+        edge = self._edge_pixels(z, valid)
+        return thr, candidate, evidence, weak, band, edge, candidate & ~edge
 
     def _choose(self, comps, z, near_joints, too_big, moved) -> np.ndarray:
         """Indices of the components that make up the person (possibly empty).
@@ -334,7 +356,7 @@ class Segmenter:
                     & (stats[:, CMIN] < c1)).any():  # fmt: skip
                 break
             labels = comps.labels[r0:r1, c0:c1]
-            ring = cv2.dilate(lut[labels].view(np.uint8), kernel).view(bool)
+            ring = cv2.dilate(_kernels.lut_labels(labels, lut).view(np.uint8), kernel).view(bool)
             touching = np.zeros(comps.n + 1, bool)
             touching[labels[ring]] = True
             new = touching & ~lut & ~too_big & at_depth
@@ -347,35 +369,43 @@ class Segmenter:
     def _analyse(self, depth_mm: np.ndarray) -> "_FrameScene | None":
         """The frame's candidates and depth components, before any person is chosen (None: too
         few measured pixels); updates the floor."""
-        depth = _check_depth(depth_mm, self.shape)
+        depth = np.ascontiguousarray(_check_depth(depth_mm, self.shape))
         cfg = self.config
         self.frames_seen += 1
-        z = depth.astype(np.float32) * np.float32(1e-3)
-        valid = z > 0
-        if valid.sum() < max(cfg.min_valid_fraction * z.size, 10):
+        z = np.empty(self.shape, np.float32)
+        valid = np.empty(self.shape, bool)
+        z_or_far = np.empty(self.shape, np.float32)
+        n_valid = _kernels.depth_to_metres(depth, z, valid, z_or_far)
+        if n_valid < max(cfg.min_valid_fraction * z.size, 10):
             return None
 
         if self.floor is None or (self.frames_seen - 1) % cfg.floor_refit_frames == 0:
             self._update_floor(z, valid)
 
-        thr = self.background.threshold_m(z)
-        candidate, evidence = self.background.candidates(z, thr)
-        # pixels that may join the mask where they continue it: the floor band above foot
-        # height, and pixels somewhat in front of a certain background (hysteresis)
-        weak = self.background.weak_candidates(z, thr, cfg.weak_fg_factor)
-        band = np.zeros(self.shape, bool)
+        # the background's threshold and candidates, the floor band and the mixed pixels: one
+        # pass of a kernel after OpenCV's 3x3 minimum and maximum, bit for bit the NumPy steps
+        # of _scene_numpy (tested), a sixth of their time
+        bg = self.background
+        f32 = np.float32
         if self.floor is not None:
-            band, height = self._floor_band(z)
-            on_floor = band & (height <= cfg.foot_min_m)
-            weak = ((candidate & band) | weak) & ~on_floor
-            candidate &= ~band
+            per_z, growth = self._floor_arrays()
+            offset = f32(self.floor.offset)
             up, up_offset = self.floor.normal, self.floor.offset
         else:
+            per_z = growth = np.zeros((1, 1), np.float32)
+            offset = f32(0.0)
             up, up_offset = np.array([0.0, -1.0, 0.0]), 0.0
-
-        edge = self._edge_pixels(z, valid)
+        z_near = cv2.erode(z_or_far, _SQUARE3)
+        z_far = cv2.dilate(z, _SQUARE3)
+        thr = np.empty(self.shape, np.float32)
+        candidate, evidence, weak, band, edge, comp_in = (np.empty(self.shape, bool) for _ in range(6))
+        _kernels.scene_pixels(z, valid, z_near, z_far, bg.bg_m, bg.certain, bg.extra_thr_m, f32(bg.base_m),
+                              f32(bg.per_m2), f32(cfg.weak_fg_factor), self.floor is not None, per_z, growth, offset,
+                              f32(cfg.floor_remove_m), f32(cfg.foot_min_m), f32(cfg.edge_factor),
+                              f32(cfg.jump_base_m), f32(cfg.jump_per_m), f32(cfg.jump_per_m2),
+                              thr, candidate, evidence, weak, band, edge, comp_in)
         comps = label_components(
-            candidate & ~edge, z, self._rays, up, up_offset, self._area_per_z2,
+            comp_in, z, self._rays, up, up_offset, self._area_per_z2,
             jump_base_m=cfg.jump_base_m, jump_per_m=cfg.jump_per_m, jump_per_m2=cfg.jump_per_m2,
         )  # fmt: skip
         too_big = oversized(comps.stats, cfg.shape, self.floor is not None)
@@ -411,7 +441,7 @@ class Segmenter:
             chosen = self._grow(comps, chosen, too_big)
             lut = np.zeros(comps.n + 1, bool)
             lut[chosen] = True
-            mask = self._clean(lut[comps.labels], z, valid, edge, candidate, band, weak)
+            mask = self._clean(_kernels.lut_labels(comps.labels, lut), z, valid, edge, candidate, band, weak)
         else:
             mask = np.zeros(self.shape, bool)
 
@@ -419,7 +449,7 @@ class Segmenter:
             self._person_z = float(np.median(z[mask & valid]))
         if self.background.learning:
             whole = plausible(comps.stats, cfg.shape, self.floor is not None)
-            self._learn(z, thr, mask, whole[comps.labels])
+            self._learn(z, thr, mask, _kernels.lut_labels(comps.labels, whole))
         self.last_mask = mask if mask.any() else None
         return mask
 
@@ -486,7 +516,15 @@ class Segmenter:
         if cfg.foot_reach_m > 0:
             _kernels.grow_region(m, weak, z, *jump, self._pixels_at_person(cfg.foot_reach_m))
         # the floor band is decided (floor) even where it is mixed: a floor seen at a grazing
-        # angle steps in depth from row to row
+        # angle steps in depth from row to row; the vote of the undecided pixels in one kernel,
+        # bit for bit _fill_numpy's (tested)
+        return _kernels.fill_undecided(m, valid, edge, floor, np.float32(cfg.fill_ratio),
+                                       np.float32(cfg.fill_open_weight), cfg.fill_rounds)
+
+    def _fill_numpy(self, m: np.ndarray, valid: np.ndarray, edge: np.ndarray, floor: np.ndarray) -> np.ndarray:
+        """The NumPy and OpenCV reference of :func:`._kernels.fill_undecided` (the last step of
+        :meth:`_clean`)."""
+        cfg = self.config
         decided = valid & ~(edge & ~m & ~floor)
         other = (decided & ~m).astype(np.float32)
         for _ in range(cfg.fill_rounds):
