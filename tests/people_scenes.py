@@ -12,12 +12,15 @@ from rangetrack.synth.people import POINT_INDEX, make_people_sequence, plan_peop
 
 #: 160x120: a fifth of the rendering and tracking time of 320x240, people still 60-90 pixels tall.
 RESOLUTION = (160, 120)
+# The scenes have primitive bodies (not synth's default mesh): the identity tests' seeds, heights
+# and bounds were chosen and measured on them.
 
 
 @functools.lru_cache(maxsize=8)
 def people_scene(scenario: str, seed: int, frames: int = 240):
     """A two-person synthetic sequence of ``scenario`` (cached: the tests share them)."""
-    return make_people_sequence(scenario, 2, frames=frames, seed=seed, resolution=RESOLUTION)
+    return make_people_sequence(scenario, 2, frames=frames, seed=seed, resolution=RESOLUTION,
+                                body="primitives")
 
 
 @functools.lru_cache(maxsize=4)
@@ -26,7 +29,7 @@ def swap_scene(gap: int, seed: int = 28, frames: int = 45):
     0.94), standing side by side for ``frames`` frames, then out of view for ``gap`` frames, then
     back for ``frames`` frames in each other's places (person 0 where person 1 stood)."""
     plan = plan_people("side_by_side", 2, motions=["wave", "arms_cross"], frames=max(frames, gap), seed=seed,
-                       resolution=RESOLUTION)  # fmt: skip
+                       resolution=RESOLUTION, body="primitives")  # fmt: skip
     a, b = plan.people
     xa, xb = a.points_world[0, POINT_INDEX["pelvis"], 0], b.points_world[0, POINT_INDEX["pelvis"], 0]
 

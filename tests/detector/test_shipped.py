@@ -14,7 +14,7 @@ def test_shipped_model_loads_and_detects():
     model = load_model(None)
     assert model.part_names == PART_NAMES and model.joint_names == JOINT_NAMES
     assert model.meta["frames"] > 0
-    seq = make_sequence("wave", frames=1, seed=11)
+    seq = make_sequence("wave", frames=1, seed=11, body="primitives")  # the body the shipped model was trained on
     det = Detector(model, seq.intrinsics).detect(seq.depth_mm[0], seq.mask[0])
     assert det.shape[1] == 5 and ((det[:, 4] > 0) & (det[:, 4] < 1)).all()
     for name in ("head", "torso"):

@@ -58,6 +58,7 @@ def test_report_structure(quick_run):
     for name in images:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     assert [s["name"] for s in results["sequences"]] == ["wave_s11_kinect", "kick_s12_kinect"]
+    assert [s["body"] for s in results["sequences"]] == ["mesh", "mesh"] and "frames, mesh bodies" in text
     assert f"| accuracy (10 cm) | {results['headline']['accuracy']['full']:.3f} |" in text
     assert f"| jitter: 95th percentile (mm) | {results['headline']['steadiness']['full']['p95_mm']:.1f} |" in text
 
@@ -234,3 +235,19 @@ def test_tune_split_and_plain_folder(bench, tmp_path):
     save_sequence_npz(tiny_sequence(), folder / "b.npz")
     save_sequence_npz(tiny_sequence(), folder / "a.npz")
     assert [e.name for e in load_benchmark(folder, "test")] == ["a", "b"]
+
+
+def test_the_body_is_read_from_the_manifest_and_primitives_without_it(tmp_path):
+    from rangetrack.evaluation.experiments import load_benchmark
+    from rangetrack.io import save_sequence_npz
+    from rangetrack.synth import make_sequence
+
+    (tmp_path / "test").mkdir()
+    save_sequence_npz(make_sequence("wave", frames=1, seed=1, resolution=(80, 60), body="primitives"),
+                      tmp_path / "test" / "a.npz")  # fmt: skip
+    row = {"name": "a", "split": "test", "file": "test/a.npz", "motion": "wave", "seed": 1, "sensor": "kinect"}
+    for rows, body in (([row], "primitives"), ([row | {"body": "mesh"}], "mesh")):  # an older manifest has no body
+        (tmp_path / "manifest.json").write_text(json.dumps({"generator": "rangetrack.synth", "sequences": rows}))
+        assert [e.body for e in load_benchmark(tmp_path, "test")] == [body]
+    (tmp_path / "manifest.json").unlink()
+    assert [e.body for e in load_benchmark(tmp_path, "test")] == [""]  # plain files: not known

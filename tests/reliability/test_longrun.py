@@ -21,7 +21,7 @@ MAX_GROWTH_BYTES = 200_000
 
 @pytest.fixture(scope="module")
 def wave():
-    return make_sequence("wave", frames=60, seed=0, resolution=(80, 60))
+    return make_sequence("wave", frames=60, seed=0, resolution=(80, 60), body="primitives")
 
 
 # segmenting every frame is three times slower: half the frames

@@ -29,7 +29,7 @@ BOUND = {"body": 30, "arm": 25, "leave": 45, "turn": 30}
 
 @pytest.fixture(scope="module")
 def wave():
-    return make_sequence("wave", frames=100, seed=0, resolution=(160, 120))
+    return make_sequence("wave", frames=100, seed=0, resolution=(160, 120), body="primitives")
 
 
 def test_whole_body_hidden_one_second(wave):
@@ -63,7 +63,7 @@ def test_leaving_the_view_and_coming_back_elsewhere():
     # elsewhere turns on small differences between tracker versions in any one sequence
     found_trunk = stayed = 0
     for seed in range(4):
-        wave = make_sequence("wave", frames=100, seed=seed, resolution=(160, 120))
+        wave = make_sequence("wave", frames=100, seed=seed, resolution=(160, 120), body="primitives")
         seq, shift = leave_and_return(wave, START, GAP)
         assert abs(shift) > 0.5  # metres: far enough that holding the old pose is wrong
         track = track_sequence(seq, TrackerConfig())
@@ -86,7 +86,7 @@ def test_leaving_the_view_and_coming_back_elsewhere():
 # recovered by some versions of the tracker (docs/reliability.md)
 @pytest.mark.parametrize("seed", [1, 2])
 def test_arm_behind_the_body_when_turning_sideways(seed):
-    seq = make_sequence("turn_sideways", frames=150, seed=seed, resolution=(160, 120))
+    seq = make_sequence("turn_sideways", frames=150, seed=seed, resolution=(160, 120), body="primitives")
     # the side-on phase: runs of hidden-arm frames less than half a second apart
     hidden = [iv for side in ("left", "right") for iv in intervals(arm_hidden(seq, side), max_gap=15)]
     assert hidden, "the motion should hide an arm behind the body"

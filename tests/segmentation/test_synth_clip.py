@@ -10,7 +10,7 @@ synth = pytest.importorskip("rangetrack.synth")
 
 @pytest.fixture(scope="module")
 def clip():
-    return synth.make_sequence("wave", frames=30, seed=7)
+    return synth.make_sequence("wave", frames=30, seed=7, body="primitives")
 
 
 def test_learnt_background_iou(clip):

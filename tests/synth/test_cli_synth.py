@@ -102,3 +102,41 @@ def test_demo_writes_sequence_picture_and_video(tmp_path, capsys):
 def test_demo_bad_frames_exit_2(tmp_path, capsys):
     assert main(["demo", "--output-dir", str(tmp_path), "--frames", "many"]) == 2
     assert "--frames: 'many', expected an integer" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, body", [([], "mesh"), (["--body", "primitives"], "primitives"),
+                                        (["--body", "mesh"], "mesh")])  # fmt: skip
+def test_the_mesh_body_is_the_default(argv, body, tmp_path):
+    out = tmp_path / "s.npz"
+    assert main(["--quiet", "synth", "--motion", "wave", "--frames", "1", "--resolution", "80x60", *argv,
+                 "-o", str(out)]) == 0  # fmt: skip
+    assert str(load_sequence_npz(out).extras["body"]) == body
+
+
+def test_benchmark_has_mesh_bodies_and_the_test_split_with_primitive_ones_beside(tmp_path, monkeypatch):
+    import rangetrack.synth.benchmark as benchmark
+
+    small = (BenchmarkItem("tune", "wave", 1, resolution=(80, 60), frames=2),
+             BenchmarkItem("test", "kick", 2, resolution=(80, 60), frames=2))  # fmt: skip
+    monkeypatch.setattr(benchmark, "BENCHMARK", small)
+    monkeypatch.setattr(benchmark, "PRIMITIVES_TEST", (BenchmarkItem("test_primitives", "kick", 2, resolution=(80, 60),
+                                                                     frames=2, body="primitives"),))  # fmt: skip
+    for split in ("PEOPLE_BENCHMARK", "REALSENSE_BENCHMARK", "CLOSE_BENCHMARK"):
+        monkeypatch.setattr(benchmark, split, ())
+    assert main(["--quiet", "synth", "--benchmark", str(tmp_path / "m"), "--workers", "1"]) == 0
+    rows = json.loads((tmp_path / "m" / "manifest.json").read_text())["sequences"]
+    assert [(e["split"], e["body"]) for e in rows] == [("tune", "mesh"), ("test", "mesh"), ("test_primitives", "primitives")]
+    mesh, prim = (load_sequence_npz(tmp_path / "m" / s / "kick_s2_kinect.npz") for s in ("test", "test_primitives"))
+    assert str(mesh.extras["body"]) == "mesh" and str(prim.extras["body"]) == "primitives"
+    np.testing.assert_array_equal(prim.depth_mm, load_sequence_npz(_primitive(tmp_path)).depth_mm)
+    assert main(["--quiet", "synth", "--benchmark", str(tmp_path / "p"), "--workers", "1", "--body", "primitives"]) == 0
+    rows = json.loads((tmp_path / "p" / "manifest.json").read_text())["sequences"]
+    assert [(e["split"], e["body"]) for e in rows] == [("tune", "primitives"), ("test", "primitives")]
+
+
+def _primitive(tmp_path):
+    """The test item of the benchmark above rendered by ``synth --body primitives``."""
+    out = tmp_path / "kick_primitives.npz"
+    assert main(["--quiet", "synth", "--motion", "kick", "--seed", "2", "--frames", "2", "--resolution", "80x60",
+                 "--body", "primitives", "-o", str(out)]) == 0  # fmt: skip
+    return out

@@ -13,7 +13,7 @@ from rangetrack.synth.skeleton import NEUTRAL, PARAM_INDEX, POINT_INDEX, support
 
 @pytest.fixture(scope="module")
 def wave():
-    return make_sequence("wave", frames=6, seed=3, sensor="kinect", resolution=(160, 120))
+    return make_sequence("wave", frames=6, seed=3, sensor="kinect", resolution=(160, 120), body="primitives")
 
 
 def test_api_shapes_and_types(wave):
@@ -73,7 +73,7 @@ def _check_joints_visible_or_occluded(seq, check_depth):
 @pytest.mark.parametrize("motion, sensor", [("hand_stand", "kinect"), ("cartwheel", "tof"), ("cmu_131_01", "kinect")])
 def test_ground_truth_joints_in_mask_or_occluded(motion, sensor):
     res = (160, 120) if sensor == "kinect" else None
-    seq = make_sequence(motion, frames=40, seed=11, sensor=sensor, resolution=res)
+    seq = make_sequence(motion, frames=40, seed=11, sensor=sensor, resolution=res, body="primitives")
     _check_joints_visible_or_occluded(seq, check_depth=sensor == "kinect")
 
 
@@ -133,7 +133,7 @@ def test_subject_scale_follows_height():
     heights = []
     spans = []
     for seed in range(4):
-        seq = make_sequence("wave", frames=1, seed=seed, resolution=(160, 120))
+        seq = make_sequence("wave", frames=1, seed=seed, resolution=(160, 120), body="primitives")
         j = seq.joints[0]
         heights.append(float(seq.extras["subject_height"]))
         spans.append(np.linalg.norm(j[JOINT_INDEX["head"]] - 0.5 * (j[JOINT_INDEX["left_foot"]] + j[JOINT_INDEX["right_foot"]])))
@@ -150,7 +150,8 @@ def test_points_are_the_canonical_definition():
 
 
 def test_yaw_turns_the_subject_side_on():
-    side = make_sequence("wave", frames=2, seed=3, sensor="kinect", resolution=(160, 120), yaw_deg=90.0)
+    side = make_sequence("wave", frames=2, seed=3, sensor="kinect", resolution=(160, 120), yaw_deg=90.0,
+                         body="primitives")
     j = side.joints[0]
     ls, rs = j[JOINT_INDEX["left_shoulder"]], j[JOINT_INDEX["right_shoulder"]]
     assert abs(ls[2] - rs[2]) > 0.25 and abs(ls[0] - rs[0]) < 0.15  # shoulders along the view

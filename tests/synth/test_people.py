@@ -13,7 +13,7 @@ SMALL = (96, 72)
 
 @pytest.fixture(scope="module")
 def crossing():
-    plan = plan_people("crossing", 3, frames=40, seed=4, resolution=SMALL)
+    plan = plan_people("crossing", 3, frames=40, seed=4, resolution=SMALL, body="primitives")
     return plan, render_people(plan)
 
 
@@ -75,7 +75,7 @@ def test_alone_is_the_same_person(crossing):
 
 
 def test_passing_behind_is_hidden():
-    plan = plan_people("passing_behind", 2, frames=240, seed=2, resolution=SMALL)
+    plan = plan_people("passing_behind", 2, frames=240, seed=2, resolution=SMALL, body="primitives")
     seq = render_people(plan)
     vis, un = seq.extras["people_visible_px"][:, 1], seq.extras["people_unoccluded_px"][:, 1]
     frac = vis / np.maximum(un, 1)
@@ -85,7 +85,7 @@ def test_passing_behind_is_hidden():
 
 
 def test_enter_leave_reenters():
-    plan = plan_people("enter_leave", 2, frames=240, seed=1, resolution=SMALL)
+    plan = plan_people("enter_leave", 2, frames=240, seed=1, resolution=SMALL, body="primitives")
     seq = render_people(plan)
     absent = np.isnan(seq.people_joints[:, 1, 0, 0])
     assert not np.isnan(seq.people_joints[:, 0]).any()

@@ -29,7 +29,7 @@ def _frame_accuracy(est, gt):
 @pytest.fixture(scope="module")
 def turned_wave():
     # waving, turned 120 degrees: the person shows the camera mostly the back, an arm raised
-    return make_sequence("wave", frames=70, seed=11, yaw_deg=120.0)
+    return make_sequence("wave", frames=70, seed=11, yaw_deg=120.0, body="primitives")
 
 
 @pytest.mark.xfail(strict=True, reason="issues 16, 25: the shipped detector takes a body seen from behind for one "
@@ -49,7 +49,7 @@ def test_mid_motion_turned_away_is_acquired_within_five_frames(turned_wave):
 
 @pytest.fixture(scope="module")
 def hand_stand():
-    return make_sequence("hand_stand", frames=150, seed=12)
+    return make_sequence("hand_stand", frames=150, seed=12, body="primitives")
 
 
 @pytest.mark.xfail(strict=True, reason="issues 16, 25: the shipped detector's proposals of an upside-down body do "
@@ -70,7 +70,7 @@ def test_upside_down_body_is_acquired(hand_stand):
 
 
 def test_body_cut_off_at_the_waist_keeps_its_legs_below_the_image():
-    seq = make_sequence("wave", frames=20, seed=13)
+    seq = make_sequence("wave", frames=20, seed=13, body="primitives")
     k = seq.intrinsics
     hips = [JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]]
     knees = [JOINT_INDEX["left_knee"], JOINT_INDEX["right_knee"]]

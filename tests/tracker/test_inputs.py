@@ -17,7 +17,7 @@ from rangetrack.tracker import track_sequence
 
 @pytest.fixture(scope="module")
 def wave():
-    return make_sequence("wave", frames=12, seed=1, resolution=(160, 120))
+    return make_sequence("wave", frames=12, seed=1, resolution=(160, 120), body="primitives")
 
 
 @pytest.fixture(autouse=True)

@@ -36,7 +36,7 @@ def test_converges_to_a_non_prototype_subjects_bones(xml_prototype):
     subject's, 1.06 x 0.186, lies beyond the link tolerance: held at its end, it is measured in 5
     frames, not 10.)"""
     subject = Subject(height=1.62, girth=1.1, build=Build(leg=0.94, arm=1.06, shoulder=1.12, hip=1.0))
-    seq = make_sequence("wave", frames=60, seed=6016, subject=subject)
+    seq = make_sequence("wave", frames=60, seed=6016, subject=subject, body="primitives")
     tracker = Tracker(CFG, seq.intrinsics)
     _track(tracker, seq)
     truth = true_bone_lengths(seq.joints)
@@ -96,7 +96,7 @@ def test_time_of_flight_measures_with_the_relative_outlier_bound():
     unexplained in every frame: with the bound alone nothing is measured; relative to the
     sequence's own level (shape_outlier_ratio) the bones are, and the true lengths as estimated
     (bone_lengths) are as close to the truth as the calibrated prototype's or closer."""
-    seq = make_sequence("wave", frames=60, seed=6026, sensor="tof", resolution=(176, 144))
+    seq = make_sequence("wave", frames=60, seed=6026, sensor="tof", resolution=(176, 144), body="primitives")
     truth = np.array([true_bone_lengths(seq.joints)[n] for n in LENGTH_NAMES])
     absolute = Tracker(CFG.with_(shape_outlier_ratio=None), seq.intrinsics)
     _track(absolute, seq)

@@ -98,7 +98,7 @@ def test_person_cut_off_by_the_image_bottom(seed):
     from rangetrack.joints import JOINT_INDEX
     from rangetrack.synth import make_sequence
 
-    seq = make_sequence("wave", frames=60, seed=seed, resolution=(160, 120))
+    seq = make_sequence("wave", frames=60, seed=seed, resolution=(160, 120), body="primitives")
     rows = int(project(seq.joints[:, JOINT_INDEX["left_knee"]], seq.intrinsics)[:, 1].min()) - 2
     cut = ArraySequence(np.ascontiguousarray(seq.depth_mm[:, :rows]), seq.intrinsics,
                         mask=np.ascontiguousarray(seq.mask[:, :rows]), joints=seq.joints)

@@ -15,6 +15,8 @@ from ._tracking import people_arg
 #: The default sequence: real motion capture, a CMU walk bundled with the package.
 DEMO_MOTION = "cmu_131_01"
 DEMO_SEED = 0
+#: The person's surface in the demo: the skinned mesh, as ``rangetrack synth`` renders by default.
+DEMO_BODY = "mesh"
 #: Frames of the demo's walk: the clip's last 2 m of approach (``make_sequence``'s ``max_approach_m``).
 DEMO_WALK_FRAMES = 101
 #: Frames of the multi-person demo by default.
@@ -58,7 +60,7 @@ def run(args) -> int:
         return _run_people(args, frames or DEMO_PEOPLE_FRAMES, out, smoothing)
     out.mkdir(parents=True, exist_ok=True)
     seq = make_sequence(DEMO_MOTION, frames=frames or 10**6, seed=DEMO_SEED, sensor="kinect", resolution=(320, 240),
-                        progress=show_progress(args))  # fmt: skip
+                        progress=show_progress(args), body=DEMO_BODY)  # fmt: skip
     seq_path = out / "demo.npz"
     save_sequence_npz(seq, seq_path)
     short = f"; the walk ends there, {frames} asked for" if frames and len(seq) < frames else ""
@@ -103,7 +105,7 @@ def _run_people(args, frames: int, out: Path, smoothing) -> int:
     if args.people is None:
         raise InputError("--people", "auto, expected a number of people (2-4) for the demo to render")
     seq = make_people_sequence(DEMO_PEOPLE_SCENARIO, args.people, frames=frames, seed=DEMO_SEED,
-                               resolution=(320, 240), progress=show_progress(args))  # fmt: skip
+                               resolution=(320, 240), progress=show_progress(args), body=DEMO_BODY)  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
     seq_path = out / "demo_people.npz"
     save_sequence_npz(seq, seq_path)

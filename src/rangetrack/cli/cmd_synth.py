@@ -31,7 +31,8 @@ def register(sub) -> None:
                       "comma-separated, e.g. cmu_131_01,cmu_131_02 for the two walkers of --scenario crossing)")
     what.add_argument("--bvh", metavar="FILE", help="a BVH motion capture file (y up, metres)")
     what.add_argument("--list", action="store_true", help="list the motions and exit")
-    what.add_argument("--benchmark", metavar="DIR", help="write the fixed benchmark set into DIR/{tune,test}, "
+    what.add_argument("--benchmark", metavar="DIR", help="write the fixed benchmark set into DIR/{tune,test} (and "
+                      "the test split with primitive bodies into DIR/test_primitives), "
                       "the multi-person split into DIR/{people,people_alone}, the test split as a RealSense "
                       "D435 sees it into DIR/realsense and the close-range split into DIR/close/{tune,test}")
     # Numbers are parsed here, not by argparse, so a bad value is a one-line InputError.
@@ -48,10 +49,11 @@ def register(sub) -> None:
     p.add_argument("--people", metavar="N", help="render N people (2-4) in one scene, in --scenario")
     p.add_argument("--scenario", metavar="NAME", help="with --people: side_by_side (default), crossing, "
                    "passing_behind or enter_leave (see --list)")
-    p.add_argument("--body", choices=("mesh", "primitives"), default="primitives",
-                   help="the person's surface: the ellipsoids and cones (default) or the skinned MakeHuman mesh "
-                   "(also with --people); with --benchmark, mesh renders the set with mesh bodies and keeps the test "
-                   "split with primitive ones in test_primitives/")
+    p.add_argument("--body", choices=("mesh", "primitives"), default="mesh",
+                   help="the person's surface: the skinned MakeHuman mesh (default) or the ellipsoids and cones of "
+                   "earlier versions (also with --people); with --benchmark, mesh renders the set with mesh bodies "
+                   "and keeps the test split with primitive ones in test_primitives/, primitives the primitive set "
+                   "of earlier versions (the close-range split has primitive bodies either way)")
     add_jobs(p, "processes for --benchmark (default 2)", default="2")
     p.add_argument("--only", choices=("single", "people", "realsense", "close"), help="with --benchmark: only "
                    "this split (single: tune/ and test/; people: people/ and people_alone/; realsense: realsense/; "

@@ -104,6 +104,9 @@ class Entry:
     motion: str = ""
     seed: int | None = None
     sensor: str = ""
+    body: str = ""
+    """The person's surface as rendered: the manifest's ``body`` ("mesh" or "primitives"; a
+    manifest written before it had one is of primitive bodies), "" for a file without manifest."""
 
 
 # ---------------------------------------------------------------------------------------- data
@@ -129,7 +132,8 @@ def load_benchmark(data_dir: str | os.PathLike, split: str = "test") -> list[Ent
             items = json.loads(manifest.read_text())["sequences"]
         except (ValueError, KeyError, TypeError) as exc:
             raise InputError(str(manifest), f"unreadable ({exc}), expected the manifest of rangetrack synth") from None
-        entries = [Entry(e["name"], str(root / e["file"]), e.get("motion", ""), e.get("seed"), e.get("sensor", ""))
+        entries = [Entry(e["name"], str(root / e["file"]), e.get("motion", ""), e.get("seed"), e.get("sensor", ""),
+                         e.get("body", "primitives"))
                    for e in items if e.get("split") == split]  # fmt: skip
         missing = [e.path for e in entries if not Path(e.path).exists()]
         if missing:
@@ -353,9 +357,10 @@ def _scaling_source(entries: list[Entry], plan: Plan) -> tuple[ArraySequence, st
 
         e = rendered[0]
         top = plan.resolutions[0]
-        seq = make_sequence(e.motion, frames=plan.scaling_frames, seed=e.seed, sensor="kinect", resolution=top)
+        seq = make_sequence(e.motion, frames=plan.scaling_frames, seed=e.seed, sensor="kinect", resolution=top,
+                            body=e.body)  # fmt: skip
         seq.name = e.name
-        desc = f"`{e.motion}` (seed {e.seed}) rendered at {top[0]}x{top[1]}, {len(seq)} frames"
+        desc = f"`{e.motion}` (seed {e.seed}, {e.body} body) rendered at {top[0]}x{top[1]}, {len(seq)} frames"
         return seq, desc, list(plan.resolutions)
     # A set of plain files: subsample the first one from its own resolution.
     seq = load_sequence_npz(entries[0].path)
@@ -596,7 +601,7 @@ def run_experiments(data_dir: str | os.PathLike, out_dir: str | os.PathLike, spl
         "plan": asdict(plan),
         "threshold_m": THRESHOLD_M,
         "configs": {name: asdict(cfg) for name, cfg in variants.items()},
-        "sequences": [{"name": e.name, "motion": e.motion, "sensor": e.sensor, "seed": e.seed,
+        "sequences": [{"name": e.name, "motion": e.motion, "sensor": e.sensor, "seed": e.seed, "body": e.body,
                        "frames": len(truths[e.name])} for e in entries],  # fmt: skip
         "headline": {
             "accuracy": dict(acc),

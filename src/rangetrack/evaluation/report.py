@@ -150,6 +150,19 @@ def plot_scaling(scaling: dict, path: str | os.PathLike) -> Path:
 
 
 # ---------------------------------------------------------------------------------------- markdown
+def _bodies(seqs: list[dict]) -> str:
+    """", mesh bodies" (or primitive, or both counted) from the sequences' ``body`` (results.json
+    written before it had one, and sets of plain files, say nothing)."""
+    bodies = [s.get("body") for s in seqs if s.get("body")]
+    if not bodies:
+        return ""
+    names = {"mesh": "mesh", "primitives": "primitive"}
+    counts = {b: bodies.count(b) for b in dict.fromkeys(bodies)}
+    if len(counts) == 1:
+        return f", {names.get(bodies[0], bodies[0])} bodies"
+    return ", " + ", ".join(f"{n} {names.get(b, b)}" for b, n in counts.items()) + " bodies"
+
+
 def _f(v, digits: int = 3) -> str:
     return "n/a" if v is None or not np.isfinite(v) else f"{v:.{digits}f}"
 
@@ -252,7 +265,8 @@ def write_report(results: dict, out_dir: str | os.PathLike) -> Path:
         f"Command: `{results['command']}` (rangetrack {results['code']})",
         "",
         f"Data: `{results['data']}`, split `{results['split']}`: {len(seqs)} sequences, "
-        f"{sum(s['frames'] for s in seqs)} frames{' (quick: a reduced run)' if results['quick'] else ''}. "
+        f"{sum(s['frames'] for s in seqs)} frames{_bodies(seqs)}"
+        f"{' (quick: a reduced run)' if results['quick'] else ''}. "
         f"Accuracy is the fraction of (frame, joint) pairs within {thr_cm:.0f} cm of the ground truth, "
         "pooled over all frames of all sequences; frames or joints without ground truth are left out. "
         "Accuracy figures are deterministic (seeded); timings are of this machine "

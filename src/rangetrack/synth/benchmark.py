@@ -13,11 +13,13 @@ motion, nobody else), so a tracker's accuracy on a person among others can be se
 accuracy on the same motion alone. ``people/manifest.json`` lists them; the single-person
 ``manifest.json`` and ``tune/``, ``test/`` are what they were without it.
 
-People have primitive bodies by default. A set with mesh bodies (:mod:`.mesh`; ``rangetrack synth
---benchmark DIR --body mesh``, :func:`with_body`) also holds ``test_primitives/``
+People have mesh bodies (:mod:`.mesh`) by default, the multi-person and RealSense splits too. The
+set of ``rangetrack synth --benchmark DIR`` also holds ``test_primitives/``
 (:data:`PRIMITIVES_TEST`): the sequences of ``test/`` again with the primitive body (the same
-seeds, motions, cameras and scenes, the arrays of a primitive set's ``test/``), for comparison
-with earlier figures. Its multi-person split has mesh bodies too.
+seeds, motions, cameras and scenes, the arrays of ``test/`` as versions before the mesh default
+rendered them), for comparison with earlier figures. ``--body primitives`` (:func:`with_body`)
+writes the primitive set of those versions instead. The close-range split
+(:data:`CLOSE_BENCHMARK`) has primitive bodies: :mod:`.closerange` renders no mesh yet.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from tqdm import tqdm
 from ..errors import InputError
 from ..io import atomic_path, save_sequence_npz
 from .body import Build, Subject
-from .generate import make_sequence
+from .generate import DEFAULT_BODY, make_sequence
 from .motions import PROCEDURAL, mocap_motions
 from .people import plan_people, render_alone, render_people
 
@@ -55,7 +57,7 @@ class BenchmarkItem:
     subject: tuple | None = None
     """(height m, girth, leg, arm, shoulder, hip) of the person (:class:`rangetrack.synth.body.Subject`,
     :class:`~rangetrack.synth.body.Build`) instead of the seed's random one."""
-    body: str = "primitives"
+    body: str = DEFAULT_BODY
     """The person's surface (:func:`rangetrack.synth.make_sequence`'s ``body``)."""
 
     def make_subject(self) -> Subject | None:
@@ -134,7 +136,7 @@ class PeopleItem:
     sensor: str = "kinect"
     resolution: tuple = (320, 240)
     frames: int = 240
-    body: str = "primitives"
+    body: str = DEFAULT_BODY
 
     @property
     def name(self) -> str:
@@ -322,7 +324,8 @@ def write_benchmark(out_dir: str | os.PathLike, workers: int = 2, items=BENCHMAR
     out_dir : folder (created)
     workers : int, processes (1 renders in this process)
     items : the set, default :data:`BENCHMARK` (:data:`QUICK` is a small one; ``rangetrack synth
-        --benchmark DIR --body mesh`` writes ``with_body(BENCHMARK, "mesh")`` and :data:`PRIMITIVES_TEST`)
+        --benchmark DIR`` writes :data:`BENCHMARK` and :data:`PRIMITIVES_TEST`, ``--body primitives``
+        ``with_body(BENCHMARK, "primitives")``)
     people : multi-person items (:data:`PEOPLE_BENCHMARK`, :data:`PEOPLE_QUICK`), written to
         ``out_dir``/people/ and ``out_dir``/people_alone/ with ``out_dir``/people/manifest.json;
         default none

@@ -21,6 +21,10 @@ from .skeleton import POINT_INDEX
 
 #: The person's surface: the skinned MakeHuman mesh (:mod:`.mesh`) or the primitives of :mod:`.body`.
 BODIES: tuple[str, ...] = ("mesh", "primitives")
+#: The person's surface when none is asked for: the skinned MakeHuman mesh, whose front and back
+#: differ as people's do (docs/synth.md, "Mesh body"); "primitives" renders what versions before
+#: the mesh rendered, the same arrays.
+DEFAULT_BODY = "mesh"
 
 
 def pose_subject_mesh(points: np.ndarray, subject: Subject, seed, shape=None):
@@ -68,7 +72,7 @@ def make_sequence(
     yaw_deg: float = 0.0,
     part_labels: bool = False,
     subject: Subject | None = None,
-    body: str = "primitives",
+    body: str = DEFAULT_BODY,
     shape=None,
 ) -> ArraySequence:
     """Render a synthetic depth sequence with ground truth.
@@ -94,8 +98,9 @@ def make_sequence(
     part_labels : bool, also label every person pixel with its body part
         (:mod:`rangetrack.detector.labels`); off by default, and drawing nothing from the seed's
         random stream, so the rest of the sequence is the same either way
-    body : "primitives" (default) or "mesh": the person's surface, the ellipsoids and cones of
-        :mod:`.body` or the MakeHuman mesh posed by skinning (:mod:`.mesh`). The mesh's shape is
+    body : "mesh" (default, :data:`DEFAULT_BODY`) or "primitives": the person's surface, the
+        MakeHuman mesh posed by skinning (:mod:`.mesh`) or the ellipsoids and cones of :mod:`.body`
+        (what versions before the mesh rendered, the same arrays). The mesh's shape is
         drawn from a stream of its own (seeded by ``seed``), so motion, camera, scene and noise
         draw the same numbers either way; its ground-truth joints are the posed rig's.
     shape : rangetrack.synth.mesh.MeshShape, the mesh body's shape (default: drawn, its weight

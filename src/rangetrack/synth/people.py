@@ -41,7 +41,7 @@ from ..io import ArraySequence
 from ..joints import N_JOINTS
 from . import _kernels
 from .body import N_PARTS, PLANE, Subject, body_primitives, transform_primitives
-from .generate import BODIES, _face_forward, _floor_near, _turn, pose_subject_mesh, render_frame
+from .generate import BODIES, DEFAULT_BODY, _face_forward, _floor_near, _turn, pose_subject_mesh, render_frame
 from .motions import PROCEDURAL, mocap_motions, motion_points
 from .render import CameraPose, Scene, place_camera, render_view
 from .sensors import SensorModel, imperfect_mask, make_sensor, measure_shadowed, tof_measure
@@ -199,7 +199,7 @@ def plan_people(
     sensor: str = "kinect",
     resolution: tuple[int, int] | None = (320, 240),
     fps: float = 30.0,
-    body: str = "primitives",
+    body: str = DEFAULT_BODY,
 ) -> PeoplePlan:
     """Draw the people, their motions and places, the camera and the scene of a scenario.
 
@@ -216,7 +216,7 @@ def plan_people(
     sensor : "kinect" or "tof"
     resolution : (width, height) in pixels, or None for the sensor's native size
     fps : float
-    body : "primitives" (default) or "mesh", everyone's surface (as :func:`.generate.make_sequence`'s);
+    body : "mesh" (default) or "primitives", everyone's surface (as :func:`.generate.make_sequence`'s);
         each mesh body's shape comes from a stream of its own (``[seed, 19, k]``), the camera and
         scene are placed as for primitive bodies
 
@@ -545,7 +545,7 @@ def make_people_sequence(
     resolution: tuple[int, int] | None = (320, 240),
     fps: float = 30.0,
     progress: bool = False,
-    body: str = "primitives",
+    body: str = DEFAULT_BODY,
 ) -> ArraySequence:
     """Render a synthetic sequence of several people (:func:`plan_people`, then :func:`render_people`).
 
