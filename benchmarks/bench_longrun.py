@@ -45,6 +45,8 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=30_000)
     ap.add_argument("--resolution", default="320x240", help="WxH of the rendered sequence")
     ap.add_argument("--motion", default="wave")
+    ap.add_argument("--body", choices=("mesh", "primitives"), default="mesh",
+                    help="the person's surface (default mesh, as synth's; primitives: what the figures measured before it were)")
     ap.add_argument("--loop", type=int, default=300, help="frames of the rendered sequence that is looped")
     ap.add_argument("--every", type=int, default=1000, help="frames per sample block")
     ap.add_argument("--segment", action="store_true", help="segment every frame instead of using the masks")
@@ -58,7 +60,7 @@ def main() -> None:
     except ImportError:
         pass
     w, h = parse_resolution(args.resolution)
-    base = make_sequence(args.motion, frames=args.loop, seed=0, resolution=(w, h))
+    base = make_sequence(args.motion, frames=args.loop, seed=0, resolution=(w, h), body=args.body)
     seq = LoopedSequence(base, args.frames)
     cfg = TrackerConfig.preset("full")
     print(f"{seq.name}: {args.frames} frames of {w}x{h}, loop of {len(base)}, "

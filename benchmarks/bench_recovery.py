@@ -57,11 +57,11 @@ def _row(scenario, name, acc, acc0, back):
     }
 
 
-def measure(resolution, seeds, cfg) -> list[dict]:
+def measure(resolution, seeds, cfg, body: str = "mesh") -> list[dict]:
     rows = []
     for motion in MOTIONS:
         for seed in range(seeds):
-            seq = make_sequence(motion, frames=FRAMES, seed=seed, resolution=resolution)
+            seq = make_sequence(motion, frames=FRAMES, seed=seed, resolution=resolution, body=body)
             acc0 = per_frame_accuracy(track_sequence(seq, cfg).joints, seq.joints)
             back = START + GAP
             hidden = hide_body(seq, START, GAP)
@@ -77,7 +77,7 @@ def measure(resolution, seeds, cfg) -> list[dict]:
             print(*(f"{r['scenario']:5s} {r['sequence']:34s} recovery {r['recovery']!s:>4} base {r['base']!s:>4} "
                     f"after {r['after']:.3f} (base {r['base_after']:.3f})" for r in rows[-3:]), sep="\n", flush=True)
     for seed in range(seeds):
-        seq = make_sequence("turn_sideways", frames=240, seed=seed, resolution=resolution)
+        seq = make_sequence("turn_sideways", frames=240, seed=seed, resolution=resolution, body=body)
         acc = per_frame_accuracy(track_sequence(seq, cfg).joints, seq.joints)
         for side in ("left", "right"):
             for a, b in intervals(arm_hidden(seq, side), min_length=3, max_gap=15):
@@ -114,13 +114,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--resolution", default="320x240", help="WxH of the rendered sequences")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per motion")
+    ap.add_argument("--body", choices=("mesh", "primitives"), default="mesh",
+                    help="the person's surface (default mesh, as synth's; primitives: what the figures measured before it were)")
     ap.add_argument("--json", help="also write the rows and the summary to this file")
     ap.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
                     help="change fields of the full preset (values as Python literals)")
     args = ap.parse_args()
     w, h = parse_resolution(args.resolution)
     changes = parse_set(args.set)
-    rows = measure((w, h), args.seeds, TrackerConfig.preset("full").with_(**changes))
+    rows = measure((w, h), args.seeds, TrackerConfig.preset("full").with_(**changes), args.body)
     s = summary(rows)
     print("\nscenario  cases  comparable  never  median  max  mean acc after (unmodified)")
     for k, v in s.items():

@@ -30,6 +30,8 @@ def main() -> None:
     ap.add_argument("--resolution", default="160x120")
     ap.add_argument("--frames", type=int, default=90)
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--body", choices=("mesh", "primitives"), default="mesh",
+                    help="the person's surface (default mesh, as synth's; primitives: what the figures measured before it were)")
     args = ap.parse_args()
     w, h = parse_resolution(args.resolution)
     cfg = TrackerConfig.preset("full")
@@ -43,7 +45,7 @@ def main() -> None:
             accs, scales, finite = [], [], True
             for motion in MOTIONS:
                 for seed in range(args.seeds):
-                    seq = make_sequence(motion, frames=args.frames, seed=seed, resolution=(w, h))
+                    seq = make_sequence(motion, frames=args.frames, seed=seed, resolution=(w, h), body=args.body)
                     track = track_sequence(seq, cfg)
                     accs.append(accuracy(joint_errors(track.joints, seq.joints)))
                     scales.append(track.scale[-1])

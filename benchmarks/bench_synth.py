@@ -1,10 +1,13 @@
 """Speed of the synthetic sequence generator.
 
 Prints, per sensor and resolution, the frames per second of the whole per-frame pipeline
-(ray casting, projector shadow, sensor model, masks) and of the ray caster alone, then renders
-the benchmark set (``rangetrack synth --benchmark``) and prints its time, CPU time and size.
+(ray casting or rasterizing, projector shadow, sensor model, masks) with each body (``--body``:
+the mesh, synth's default, and the primitives, alternately) and of the ray caster alone, then
+renders the benchmark set (``rangetrack synth --benchmark``: mesh bodies and ``test_primitives/``)
+and prints its time, CPU time and size.
 
-    .venv/bin/python benchmarks/bench_synth.py [--frames 120] [--no-set] [--out out/bench_synth]
+    .venv/bin/python benchmarks/bench_synth.py [--frames 120] [--body mesh,primitives] [--no-set]
+        [--out out/bench_synth]
 
 Single-threaded kernels; numba compilation is excluded by a warm-up. The machine may be
 shared: the figures are wall-clock, so run it when the machine is quiet.
@@ -21,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rangetrack.synth import make_sequence
-from rangetrack.synth.benchmark import write_benchmark
+from rangetrack.synth.benchmark import BENCHMARK, PRIMITIVES_TEST, write_benchmark
 from rangetrack.synth.body import Subject, body_primitives
 from rangetrack.synth.motions import PROCEDURAL
 from rangetrack.synth.render import Scene, place_camera, render_depth, scene_primitives
@@ -51,20 +54,26 @@ def main() -> None:
     ap.add_argument("--no-set", action="store_true", help="skip rendering the benchmark set")
     ap.add_argument("--out", default="out/bench_synth", help="folder for the benchmark set")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--body", default="mesh,primitives", help="the bodies to time, comma-separated")
     args = ap.parse_args()
     print(f"cpus: {os.cpu_count()}, load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    make_sequence("wave", frames=2, seed=0, resolution=(160, 120))  # numba warm-up
-    make_sequence("wave", frames=2, seed=0, sensor="tof")
+    bodies = [b.strip() for b in args.body.split(",") if b.strip()]
+    for body in bodies:  # numba warm-up
+        make_sequence("wave", frames=2, seed=0, resolution=(160, 120), body=body)
+        make_sequence("wave", frames=2, seed=0, sensor="tof", body=body)
     for sensor, res in (("kinect", (320, 240)), ("kinect", (640, 480)), ("tof", (176, 144))):
-        start = time.perf_counter()
-        seq = make_sequence("tennis_swing", frames=args.frames, seed=1, sensor=sensor, resolution=res)
-        full = len(seq) / (time.perf_counter() - start)
+        full = {}
+        for body in bodies:
+            start = time.perf_counter()
+            seq = make_sequence("tennis_swing", frames=args.frames, seed=1, sensor=sensor, resolution=res, body=body)
+            full[body] = len(seq) / (time.perf_counter() - start)
         cast = raycast_fps(sensor, res, args.frames)
-        print(f"{sensor:6s} {res[0]}x{res[1]}: {full:7.1f} frames/s full pipeline, {cast:7.1f} frames/s ray cast only")
+        each = ", ".join(f"{fps:7.1f} frames/s full pipeline ({body})" for body, fps in full.items())
+        print(f"{sensor:6s} {res[0]}x{res[1]}: {each}, {cast:7.1f} frames/s ray cast only")
     if not args.no_set:
         start = time.perf_counter()
         cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + resource.getrusage(resource.RUSAGE_SELF).ru_utime
-        entries = write_benchmark(args.out, workers=args.workers)
+        entries = write_benchmark(args.out, workers=args.workers, items=BENCHMARK + PRIMITIVES_TEST)
         elapsed = time.perf_counter() - start
         cpu = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0
         size = sum(f.stat().st_size for f in Path(args.out).rglob("*.npz"))

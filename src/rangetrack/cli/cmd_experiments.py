@@ -25,7 +25,8 @@ def register(sub) -> None:
     )
     p.add_argument("--data", required=True, metavar="DIR", help="benchmark folder (manifest.json, tune/, test/)")
     add_output(p, "OUT", "folder for report.md, its PNGs and results.json", aliases=("--out",))
-    p.add_argument("--split", default="test", help="test (default) or tune")
+    p.add_argument("--split", default="test", help="test (default), tune, or test_primitives (the test split "
+                   "with primitive bodies)")
     p.add_argument("--quick", action="store_true", help="a reduced run (3 sequences, 50 frames, coarse grids)")
     # Parsed by jobs_from_args, not by argparse, so a bad value is a one-line InputError.
     add_jobs(p, "local worker processes (default: all cores)")
