@@ -1,6 +1,7 @@
 """The detector's left and right are advisory while tracking: the track's own pose assigns them."""
 
 import numpy as np
+import pytest
 
 from rangetrack.body import default_body_model
 from rangetrack.body.model import turn_round
@@ -69,11 +70,19 @@ def test_no_detector_proposal_turns_a_turned_away_track_round():
     body = default_body_model()
     lat = lateral_axis(x[:N_JOINTS])
     for track_sides, turned in ((True, False), (False, True)):
-        cfg = TrackerConfig().with_(**{"detector.track_sides": track_sides})
+        cfg = TrackerConfig().with_(**{"detector.track_sides": track_sides, "detector.side_swap_cost": None})
         cands = detector_candidates(x, x, det, body, 1.0, cfg)
         assert any(c.m == REFIT_PROPOSAL for c in cands)
         facing = [float(lateral_axis(c.start[:N_JOINTS]) @ lat) < 0.0 for c in cands if c.m == REFIT_PROPOSAL]
         assert all(f == turned for f in facing), (track_sides, facing)  # (the labels as given turn it round)
+    # by default the labels as given are proposed as well, but at a cost: only a track that fits
+    # far worse than they do is turned round
+    cfg = TrackerConfig()
+    refits = [c for c in detector_candidates(x, x, det, body, 1.0, cfg) if c.m == REFIT_PROPOSAL]
+    turned = [float(lateral_axis(c.start[:N_JOINTS]) @ lat) < 0.0 for c in refits]
+    assert sorted(turned) == [False, True]
+    own, swapped = (refits[turned.index(k)].log_pm for k in (False, True))
+    assert own - swapped == pytest.approx(cfg.detector.side_swap_cost)
 
 
 def _mirrored_share(est: np.ndarray, gt: np.ndarray) -> float:

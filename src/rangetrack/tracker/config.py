@@ -455,6 +455,16 @@ class DetectorConstants:
     its 4106 frames, its whole-body fit none); the 4 facing motions of the tune split (primitive
     bodies, rendered at main): 0.704 -> 0.801, the walk away from the camera 0.544 -> 0.935
     (mirrored frames 0.54 -> 0)."""
+    side_swap_cost: float | None = 10.0
+    """With ``track_sides``: where the detections as labelled exchange some limbs' sides against
+    the track's (:func:`rangetrack.tracker.proposals.sides_by_track`) and at least ``refit`` of
+    them disagree with it, the whole body fitted to them as labelled is a proposal too, its
+    log P(m) lower by this: a track takes the detector's sides only where it fits the depth far
+    worse than they do (None: never; a lost track, re-acquired, takes them as given).  Not tuned:
+    0 and 10 measured alike.  Tune split, the test split and the tune split's 4 facing motions:
+    identical to None per sequence (0.921 / 0.924, 0.839 / 0.874, 0.801); the test split without
+    the jumps (Fig. 6's ablation, where no other proposal turns a mirrored track back) 0.782 /
+    0.808 -> 0.812 / 0.823 (labels as given 0.821 / 0.833)."""
     facing_confidence: float = 0.0
     """With ``facing``: the facing estimate counts from this confidence on (the resultant length
     of its pooled azimuth distribution, :class:`rangetrack.detector.facing.Facing`); a less
@@ -667,6 +677,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "detection_distance": ("detector", "distance"),
     "detection_refit": ("detector", "refit"),
     "detection_track_sides": ("detector", "track_sides"),
+    "detection_side_swap_cost": ("detector", "side_swap_cost"),
     "facing_confidence": ("detector", "facing_confidence"),
     "facing_weight": ("detector", "facing_weight"),
     "facing_gain": ("detector", "facing_gain"),

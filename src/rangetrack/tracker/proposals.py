@@ -451,15 +451,18 @@ def detector_candidates(x: np.ndarray, prev: np.ndarray, det: np.ndarray, body: 
     onto them (root first, the joints below following), x_prior the previous pose moved the
     same way; when ``detector.refit`` or more joints disagree, the whole body fitted to every
     detected joint (:func:`rangetrack.body.fit.pose_from_joints`) is one more, without a motion
-    prior (a structural jump, like the reset: a body that turned round or went upside down,
-    though not round by the detector's labels: only a lost track, re-acquired, takes them as
-    given).
+    prior (a structural jump, like the reset: a body that turned round or went upside down).
+    Where the labels as given exchange some limbs' sides against the track's and ``refit`` or
+    more of them disagree with it, the whole body fitted to them as labelled is one more, its
+    log P(m) lower by ``detector.side_swap_cost`` (None: not proposed): a track turns round by
+    the detector's labels only where it fits the depth far worse than they do.
     log P(m) = log(jump_probability * mean confidence)."""
     d = c.detector
     jump_probability = c.objective.jump_probability
     top = top_detections(det)
     if len(top) == 0:
         return []
+    labelled = top
     if d.track_sides:
         top = sides_by_track(top, x, d.distance)
     j = top[:, 0].astype(int)
@@ -480,6 +483,15 @@ def detector_candidates(x: np.ndarray, prev: np.ndarray, det: np.ndarray, body: 
         if start is not None:
             conf = float(np.clip(top[:, 4].mean(), 1e-6, 1.0))
             out.append(Candidate(REFIT_PROPOSAL, start, start, math.log(jump_probability * conf)))
+    if top is not labelled and d.side_swap_cost is not None:
+        # the labels as given exchange some limbs' sides: only a track that fits far worse takes them
+        lj = labelled[:, 0].astype(int)
+        if np.count_nonzero(np.sum((labelled[:, 1:4] - x[lj]) ** 2, axis=1) > d.distance ** 2) >= d.refit:
+            start = pose_from_joints(body, detection_targets(labelled), scale)
+            if start is not None:
+                conf = float(np.clip(labelled[:, 4].mean(), 1e-6, 1.0))
+                out.append(Candidate(REFIT_PROPOSAL, start, start,
+                                     math.log(jump_probability * conf) - d.side_swap_cost))
     return out
 
 
