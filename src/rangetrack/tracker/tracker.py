@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from time import perf_counter
 
 import numpy as np
@@ -129,7 +129,6 @@ class Tracker:
         self._joint_states = JointStates()
         self._front = FrontOcclusion()
         self._cut_in_front = False  # the frame's lower outline ends on something nearer (config.front_occlusion)
-        self._cut_by_person = False  # ... on the caller's occluder: another person, nearer (several people)
         self._blind_legs = HiddenLimbs(self.intrinsics, LEG_CHAINS) if config.blind_hidden_legs else None
         names = list(self.body.cap_names)
         self._leg_capsules = [[names.index(n) for n in caps] for caps in LEG_CAPSULES]
@@ -204,14 +203,13 @@ class Tracker:
         timings: dict = {}
         t0 = perf_counter()
         depth_mm, mask = checked_frame(*frame_inputs(self, depth_mm, mask))  # units, intrinsics, mask (.inputs)
-        self._cut_in_front = self._cut_by_person = False
+        self._cut_in_front = False
         if occluder is None and c.front_occlusion:
             occluder = self._front(depth_mm, mask, self.intrinsics.fx, now=self._x is None or self._lost)
             self._cut_in_front = occluder is not None
         elif occluder is not None and c.front_occlusion and (self._x is None or self._lost):
             # someone nearer (several people): acquired as cut off when the outline ends on them
             self._cut_in_front = front_occluder(depth_mm, mask, self.intrinsics.fx, self._front.settings) is not None
-            self._cut_by_person = self._cut_in_front
         p = c.preprocess
         fd = preprocess(depth_mm, mask, self.intrinsics, c.max_points, p.silhouette_max_width, c.silhouette,
                         p.dt_factor, p.dt_margin, occluder)
@@ -285,11 +283,6 @@ class Tracker:
         shape, the prototype's too: :meth:`.shape.ShapeStage.acquire`)."""
         facing = self._facing(own)
         c = self.config
-        if self._cut_by_person and c.acquisition.truncated_scales is not None:
-            # behind another person the head is in sight above them: h from the silhouette's
-            # height and its multiples (acquisition.truncated_scale_factors), not the absolute
-            # adult sizes of a person cut by the image's edge or a desk
-            c = replace(c, acquisition=replace(c.acquisition, truncated_scales=None))
 
         def with_geometry(geometry) -> Acquired:
             if c.upper_body:
