@@ -291,6 +291,21 @@ def test_a_walker_tracked_turned_round_is_turned_to_face_where_it_walks():
     assert 12 in props_on[19:] and 12 not in props_on[:19]  # only once it has walked 20 frames
 
 
+@pytest.mark.parametrize("z, cut", [(1.8, True), (4.0, False)])
+def test_the_zsurface_footprint_is_used_while_the_person_is_cut_off(z, cut):
+    """``optimiser.zsurface_footprint_cut_only`` (the default): the footprint on the frames of a
+    person cut by the image's edge (close to the camera: 1.8 m, 240 rows), not on those of a
+    person seen whole (4 m), where it left the arms' capsules unpushed in front of a mesh body's
+    thinner arms; ``zsurface_footprint_cut_only=False``: on every frame."""
+    seq = reaching_sequence(frames=2, z=z)
+    frame = next(iter(seq))
+    for cut_only, on in ((True, cut), (False, True)):
+        config = TrackerConfig.preset("full").with_(zsurface_footprint_cut_only=cut_only)
+        tracker = Tracker(config, seq.intrinsics)
+        tracker.step(frame.depth_mm, frame.mask)
+        assert tracker._optimiser.footprint_on is on
+
+
 def test_a_forearm_pointing_at_the_camera_stays_in_front_of_the_trunk():
     """Acquired while reaching towards the camera: with the Z-surface's footprint
     (``zsurface_footprint``, the default) the hand is held on its blob in front of the chest.

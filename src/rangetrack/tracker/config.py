@@ -136,6 +136,14 @@ class OptimiserConstants:
     0.802 -> 0.748 / 0.760, arms only 0.821).  Whole-body tune split 0.921 / 0.924 (mean /
     pooled) -> 0.920 / 0.924 (arms only), 0.918 / 0.924 (every capsule)."""
     zsurface_footprint_arms: bool = True
+    zsurface_footprint_cut_only: bool = True
+    """``zsurface_footprint`` only on the frames where the person is cut off (the silhouette
+    touches the image's top or bottom edge, its outline ends on something nearer, or
+    ``upper_body``): close to the camera, where forearms point at it.  On a person seen whole the
+    footprint left the arms' capsules, thicker than a mesh body's arms, unpushed in front of
+    the surface: mesh tune split (``benchmarks/bench_split.py``, pooled) 0.856 without the
+    footprint, 0.845 with it on every frame (``wave`` 0.975 -> 0.947, ``kick`` (ToF) 0.962 ->
+    0.932, ``tennis_swing`` 0.799 -> 0.713).  False: on every frame."""
     """``zsurface_footprint`` for the arms' capsules only (upper arms, forearms, palms); False:
     every capsule's."""
     zsurface_max_push: float = 0.15
@@ -666,6 +674,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "zsurface_window": ("optimiser", "zsurface_window"),
     "zsurface_footprint": ("optimiser", "zsurface_footprint"),
     "zsurface_footprint_arms": ("optimiser", "zsurface_footprint_arms"),
+    "zsurface_footprint_cut_only": ("optimiser", "zsurface_footprint_cut_only"),
     "zsurface_max_push": ("optimiser", "zsurface_max_push"),
     "silhouette_tolerance": ("optimiser", "silhouette_tolerance"),
     "init_iterations": ("acquisition", "init_iterations"),

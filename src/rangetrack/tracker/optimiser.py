@@ -70,6 +70,10 @@ class Optimiser:
         arms = [k for k, n in enumerate(b.cap_names) if n.endswith(("_upper_arm", "_forearm", "_palm"))]
         self.z_footprint = np.zeros(len(b.cap_r))
         self.z_footprint[arms if o.zsurface_footprint_arms else slice(None)] = o.zsurface_footprint
+        self._no_footprint = np.zeros(len(b.cap_r))
+        self.footprint_on = True
+        """Whether this frame's Z-surface looks across the capsules' discs (``z_footprint``); the
+        tracker sets it per frame (``optimiser.zsurface_footprint_cut_only``)."""
         self.w_data = 1.0 / (2.0 * config.objective.sigma_data ** 2)
         self.w_prior = 1.0 / config.objective.sigma_motion ** 2
 
@@ -119,7 +123,7 @@ class Optimiser:
                 o.relaxation, ob.outlier_distance, ob.outlier_distance_z2, self.w_data, self.w_prior, o.zsurface_tolerance,
                 o.zsurface_tolerance_z2, o.zsurface_max_push, o.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self.work, check_iter, abort_energy, o.final_link_cycles,
-                self.z_footprint,
+                self.z_footprint if self.footprint_on else self._no_footprint,
             )
             return x, float(e)
         return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, eps, n_iter, z_rad, timings, check_iter,
@@ -165,7 +169,7 @@ class Optimiser:
                 K.project_zsurface(x, self.sidx, self.scoef, self.sn, self.samp_cap, radii, fd.inside,
                                    fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, o.zsurface_tolerance,
                                    o.zsurface_tolerance_z2, o.zsurface_max_push, o.relaxation, p0,
-                                   self.z_footprint)
+                                   self.z_footprint if self.footprint_on else self._no_footprint)
                 t = tick("zsurface", t)
         for _ in range(o.final_link_cycles):
             if K.project_links(x, self.links, target, eps, 0.0) == 0:

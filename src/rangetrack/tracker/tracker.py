@@ -215,6 +215,10 @@ class Tracker:
                         p.dt_factor, p.dt_margin, occluder)
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
+        if c.optimiser.zsurface_footprint_cut_only:
+            r0, r1 = fd.rows
+            self._optimiser.footprint_on = (self._cut_in_front or c.upper_body or r0 <= 1
+                                            or r1 >= fd.inside.shape[0] - 2)
         self._frame += 1
         if fd.n_foreground < p.min_points:
             return self._held(timings)
