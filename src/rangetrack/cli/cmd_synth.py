@@ -53,7 +53,7 @@ def register(sub) -> None:
                    help="the person's surface: the skinned MakeHuman mesh (default) or the ellipsoids and cones of "
                    "earlier versions (also with --people); with --benchmark, mesh renders the set with mesh bodies "
                    "and keeps the test split with primitive ones in test_primitives/, primitives the primitive set "
-                   "of earlier versions (the close-range split has primitive bodies either way)")
+                   "of earlier versions (the close-range split follows --body too)")
     add_jobs(p, "processes for --benchmark (default 2)", default="2")
     p.add_argument("--only", choices=("single", "people", "realsense", "close"), help="with --benchmark: only "
                    "this split (single: tune/ and test/; people: people/ and people_alone/; realsense: realsense/; "
