@@ -9,7 +9,7 @@ from typing import Iterator
 import cv2
 import numpy as np
 
-from ..camera import Intrinsics, project
+from ..camera import Intrinsics, backproject, project
 from ..io import Sequence, Track
 from ..joints import JOINT_INDEX as JI
 from ..joints import JOINT_INFERRED, JOINT_NOT_TRACKED, N_JOINTS
@@ -417,9 +417,7 @@ class MultiTracker:
         rows, cols = np.nonzero(mask & (depth_mm > 0))
         if joints is None or not np.isfinite(joints).all() or not len(rows):
             return mask, int(np.count_nonzero(mask))
-        k = self.intrinsics
-        z = depth_mm[rows, cols].astype(np.float64) * 1e-3
-        pts = np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1)
+        pts = backproject(cols, rows, depth_mm[rows, cols].astype(np.float64) * 1e-3, self.intrinsics)
         near = body_distance_m(pts, joints) < SWELL_BODY_M
         if not near.any():
             return mask, int(np.count_nonzero(mask))
@@ -575,8 +573,7 @@ class MultiTracker:
         c = np.nanmean(joints[[JI["left_hip"], JI["right_hip"]]], axis=0)
         if not np.isfinite(c).all() or c[2] <= 0:
             return False
-        k = self.intrinsics
-        u, v = k.fx * c[0] / c[2] + k.cx, k.fy * c[1] / c[2] + k.cy
+        u, v = project(c, self.intrinsics)
         return 0 <= u < self.shape[1] and 0 <= v < self.shape[0]
 
     @staticmethod
@@ -609,8 +606,7 @@ class MultiTracker:
         rows, cols = np.nonzero(mask & (depth_mm > 0))
         if len(rows) and hidden:
             z = depth_mm[rows, cols].astype(np.float64) * 1e-3
-            k = self.intrinsics
-            centre = np.median(np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1), axis=0)
+            centre = np.median(backproject(cols, rows, z, self.intrinsics), axis=0)
             dist = [np.linalg.norm(self._predicted(p).mean(axis=0) - centre) for p in hidden]
             i = int(np.argmin(dist))
             at_limit = self.max_people is not None and len(self._live()) >= self.max_people
