@@ -77,6 +77,11 @@ class Optimiser:
         self.w_data = 1.0 / (2.0 * config.objective.sigma_data ** 2)
         self.w_prior = 1.0 / config.objective.sigma_motion ** 2
 
+    @property
+    def _footprint(self) -> np.ndarray:
+        """The capsules' Z-surface footprints (``z_footprint``) on a frame ``footprint_on``, else 0."""
+        return self.z_footprint if self.footprint_on else self._no_footprint
+
     def energy(self, x: np.ndarray, x_prior: np.ndarray, points: np.ndarray, radii: np.ndarray) -> float:
         """E = -G (without log P(m)) of ``x`` on ``points`` (N, 3), the motion prior measured from
         ``x_prior`` (``x`` itself: the data term alone); leaves ``x``'s correspondences in the
@@ -123,7 +128,7 @@ class Optimiser:
                 o.relaxation, ob.outlier_distance, ob.outlier_distance_z2, self.w_data, self.w_prior, o.zsurface_tolerance,
                 o.zsurface_tolerance_z2, o.zsurface_max_push, o.silhouette_tolerance / fd.ds,
                 True, c.self_collision, c.silhouette, c.zsurface, self.work, check_iter, abort_energy, o.final_link_cycles,
-                self.z_footprint if self.footprint_on else self._no_footprint,
+                self._footprint,
             )
             return x, float(e)
         return x, self._optimize_timed(x, xp, fd, pts, radii, coll, target, eps, n_iter, z_rad, timings, check_iter,
@@ -169,7 +174,7 @@ class Optimiser:
                 K.project_zsurface(x, self.sidx, self.scoef, self.sn, self.samp_cap, radii, fd.inside,
                                    fd.depth_mm, z_rad, k.fx, k.fy, k.cx, k.cy, o.zsurface_tolerance,
                                    o.zsurface_tolerance_z2, o.zsurface_max_push, o.relaxation, p0,
-                                   self.z_footprint if self.footprint_on else self._no_footprint)
+                                   self._footprint)
                 t = tick("zsurface", t)
         for _ in range(o.final_link_cycles):
             if K.project_links(x, self.links, target, eps, 0.0) == 0:

@@ -482,20 +482,21 @@ def detector_candidates(x: np.ndarray, prev: np.ndarray, det: np.ndarray, body: 
         conf = float(np.clip(rows[:, 4].mean(), 1e-6, 1.0))
         out.append(Candidate(DETECTOR_PROPOSAL, apply_detections(x, rows), apply_detections(prev, rows),
                              math.log(jump_probability * conf)))
-    if len(far) >= d.refit:
-        start = pose_from_joints(body, detection_targets(top), scale)
+
+    def refit(rows: np.ndarray, cost: float = 0.0) -> None:
+        # the whole body fitted to the detections ``rows`` (no motion prior), log P(m) less ``cost``
+        start = pose_from_joints(body, detection_targets(rows), scale)
         if start is not None:
-            conf = float(np.clip(top[:, 4].mean(), 1e-6, 1.0))
-            out.append(Candidate(REFIT_PROPOSAL, start, start, math.log(jump_probability * conf)))
+            conf = float(np.clip(rows[:, 4].mean(), 1e-6, 1.0))
+            out.append(Candidate(REFIT_PROPOSAL, start, start, math.log(jump_probability * conf) - cost))
+
+    if len(far) >= d.refit:
+        refit(top)
     if top is not labelled and d.side_swap_cost is not None:
         # the labels as given exchange some limbs' sides: only a track that fits far worse takes them
         lj = labelled[:, 0].astype(int)
         if np.count_nonzero(np.sum((labelled[:, 1:4] - x[lj]) ** 2, axis=1) > d.distance ** 2) >= d.refit:
-            start = pose_from_joints(body, detection_targets(labelled), scale)
-            if start is not None:
-                conf = float(np.clip(labelled[:, 4].mean(), 1e-6, 1.0))
-                out.append(Candidate(REFIT_PROPOSAL, start, start,
-                                     math.log(jump_probability * conf) - d.side_swap_cost))
+            refit(labelled, d.side_swap_cost)
     return out
 
 

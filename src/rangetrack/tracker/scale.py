@@ -10,6 +10,13 @@ from .placement import FrameStats
 from .preprocess import FrameData
 
 
+def cut_at_image_edge(fd: FrameData) -> bool:
+    """Whether the frame's foreground touches the image's top or bottom edge (within a pixel):
+    the person is cut off there."""
+    r0, r1 = fd.rows
+    return r0 <= 1 or r1 >= fd.inside.shape[0] - 2
+
+
 def silhouette_scales(fd: FrameData, stats: FrameStats, fy: float, body_height: float, sc: ScaleConstants,
                       truncated_factors: tuple, cut: bool = False, truncated_below: float | None = None,
                       truncated_scales: tuple | None = None) -> list[float]:
@@ -42,9 +49,8 @@ def acquisition_scales(fd: FrameData, stats: FrameStats, fy: float, body_height:
     top, bottom = stats.rows
     height_m = (bottom - top + 1) * z / fy
     h = float(np.clip(height_m / body_height, sc.min, sc.max))
-    r0, r1 = fd.rows
     short = truncated_below is not None and h < truncated_below
-    if r0 > 1 and r1 < fd.inside.shape[0] - 2 and not cut and not short:
+    if not cut_at_image_edge(fd) and not cut and not short:
         return [h], False
     if truncated_scales is not None:
         return sorted({float(np.clip(max(s, h), sc.min, sc.max)) for s in truncated_scales}), True

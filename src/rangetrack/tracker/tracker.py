@@ -36,7 +36,7 @@ from .occlusion import LEG_CAPSULES, LEG_CHAINS, FrontOcclusion, HiddenLimbs, bl
 from .placement import Placer
 from .preprocess import FrameData, preprocess
 from .proposals import N_PROPOSALS, Limbs, ProposalContext, ProposalState
-from .scale import ScaleLinks
+from .scale import ScaleLinks, cut_at_image_edge
 from .search import Searcher
 from .shape import ShapeStage
 from .unexplained import limb_to_cluster
@@ -216,9 +216,7 @@ class Tracker:
         t1 = perf_counter()
         timings["preprocess"] = t1 - t0
         if c.optimiser.zsurface_footprint_cut_only:
-            r0, r1 = fd.rows
-            self._optimiser.footprint_on = (self._cut_in_front or c.upper_body or r0 <= 1
-                                            or r1 >= fd.inside.shape[0] - 2)
+            self._optimiser.footprint_on = self._cut_in_front or c.upper_body or cut_at_image_edge(fd)
         self._frame += 1
         if fd.n_foreground < p.min_points:
             return self._held(timings)
